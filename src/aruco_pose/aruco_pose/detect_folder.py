@@ -1,0 +1,82 @@
+"""Command: run the estimator over a folder of images and print one JSON line per image (ids, corners, pose)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .camera import CameraModel
+from .estimator import PadPoseEstimator
+from .frames import BOTTOM_CAMERA_MOUNT, FRONT_CAMERA_MOUNT, quaternion_xyzw, transform
+from .pad import PadError, load_pad
+
+IMAGE_SUFFIXES = {'.png', '.jpg', '.jpeg', '.bmp', '.tif', '.tiff', '.pgm', '.ppm'}
+
+
+def _camera_model(path: str) -> CameraModel:
+    """A camera_calibration_parsers YAML, or an OpenCV FileStorage file with camera_matrix and distortion_coefficients."""
+    fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
+    K = fs.getNode('camera_matrix').mat() if fs.isOpened() else None
+    if K is not None and K.shape == (3, 3):
+        D = fs.getNode('distortion_coefficients').mat()
+        return CameraModel.from_fields(Path(path).stem, 1, 1, K.reshape(-1), np.zeros(5) if D is None else D)
+    return CameraModel.from_yaml(path)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument('folder', help='folder of images (png, jpg, ...)')
+    parser.add_argument('--camera', required=True, help='camera calibration YAML')
+    parser.add_argument('--pad', required=True, help='landing pad YAML')
+    parser.add_argument('--refinement', default='subpix', help='corner refinement: none, subpix, contour, apriltag')
+    parser.add_argument('--mount', choices=['bottom', 'front', 'none'], default='none',
+                        help='report base_link of the AR.Drone for this camera; none = the camera itself')
+    args = parser.parse_args(argv)
+    try:
+        pad = load_pad(args.pad)
+        camera = _camera_model(args.camera)
+    except (PadError, OSError, ValueError, KeyError, cv2.error) as exc:
+        print(f'detect_folder: {exc}', file=sys.stderr)
+        return 2
+    mount = _mount(args.mount)
+    estimator = PadPoseEstimator(pad, args.refinement, tracking=False)
+    images = sorted(p for p in Path(args.folder).iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+    if not images:
+        print(f'detect_folder: no images in {args.folder}', file=sys.stderr)
+        return 2
+    failures = 0
+    for path in images:
+        gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        if gray is None:
+            failures += 1
+            print(json.dumps({'image': path.name, 'error': 'cannot decode image'}))
+            continue
+        result = estimator.process(gray, camera, mount)
+        print(json.dumps(_record(path.name, result)))
+    return 1 if failures else 0
+
+
+def _mount(name: str) -> np.ndarray:
+    mounts = {'bottom': BOTTOM_CAMERA_MOUNT, 'front': FRONT_CAMERA_MOUNT, 'none': ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))}
+    return transform(*mounts[name])
+
+
+def _record(name: str, result) -> dict:
+    record = {'image': name, 'ids': result.detection.ids.tolist(),
+              'corners': np.round(result.detection.corners, 3).tolist(), 'pose': None}
+    if result.pose is not None:
+        record['pose'] = {
+            'position': np.round(result.pose.position, 5).tolist(),
+            'orientation_xyzw': np.round(quaternion_xyzw(result.pose.rotation), 6).tolist(),
+            'rms_px': round(result.pose.camera.rms_px, 4),
+            'position_sigma': np.round(np.sqrt(np.diag(result.pose.covariance)[:3]), 5).tolist(),
+        }
+    return record
+
+
+if __name__ == '__main__':
+    sys.exit(main())

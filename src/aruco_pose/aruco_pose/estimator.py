@@ -1,0 +1,99 @@
+"""The whole front end for one image: detect the pad's markers, solve the camera pose, and give the drone's pose.
+
+Outputs are in landing_pad: base_link's position and rotation, with a 6x6 covariance over (x, y, z, rotation about the
+pad's x, y, z), the order of geometry_msgs/PoseWithCovariance.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .camera import CameraModel
+from .detector import Detection, MarkerDetector
+from .pad import Pad
+from .pose import CameraPose, SolverConfig, skew, solve
+
+
+@dataclass(frozen=True)
+class DronePose:
+    """base_link in landing_pad: position (3,), rotation (3x3), covariance (6x6), and the camera pose it came from."""
+
+    position: np.ndarray
+    rotation: np.ndarray
+    covariance: np.ndarray
+    camera: CameraPose
+    marker_ids: tuple[int, ...]
+
+
+@dataclass
+class FrameResult:
+    detection: Detection
+    pose: DronePose | None
+    stats: dict = field(default_factory=dict)
+
+
+def up_in_camera(q_xyzw, R_base_camera: np.ndarray) -> np.ndarray | None:
+    """World up in the optical frame from an IMU orientation (base_link in a gravity-aligned frame); None if invalid."""
+    q = np.asarray(q_xyzw, float)
+    norm = np.linalg.norm(q)
+    if not np.all(np.isfinite(q)) or abs(norm - 1.0) > 0.05:
+        return None
+    x, y, z, w = q / norm
+    # Third row of the rotation matrix base->world: world z expressed in base_link.
+    up_base = np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])
+    return R_base_camera.T @ up_base
+
+
+class PadPoseEstimator:
+    """Detects the pad in mono8 images and estimates the drone's pose in landing_pad."""
+
+    def __init__(self, pad: Pad, refinement: str = 'subpix', tracking: bool = True,
+                 solver: SolverConfig = SolverConfig(), **tracking_options):
+        self.pad = pad
+        self.solver = solver
+        self.detector = MarkerDetector(pad.dictionary, refinement, tracking,
+                                       wanted_ids=[m.id for m in pad.markers], **tracking_options)
+        self._last_R: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self.detector.reset()
+        self._last_R = None
+
+    def camera_pose(self, gray: np.ndarray, camera: CameraModel,
+                    up: np.ndarray | None = None) -> tuple[Detection, CameraPose | None]:
+        """Detect and solve the optical frame's pose; up is world up in the optical frame (from the IMU) or None."""
+        detection = self.detector.detect(gray)
+        if not len(detection):
+            return detection, None
+        markers = [self.pad.marker(int(i)) for i in detection.ids]
+        obj = np.vstack([m.corners() for m in markers])
+        pixels = detection.corners.reshape(-1, 2)
+        lone = markers[0] if len(markers) == 1 else None
+        pose = solve(obj, pixels, camera.K, camera.D, self.solver, lone, up, self._last_R)
+        self._last_R = None if pose is None else pose.R
+        return detection, pose
+
+    def process(self, gray: np.ndarray, camera: CameraModel, T_base_camera: np.ndarray,
+                q_imu=None) -> FrameResult:
+        """Drone pose from one image; T_base_camera is the optical frame in base_link, q_imu the IMU orientation."""
+        up = None if q_imu is None else up_in_camera(q_imu, T_base_camera[:3, :3])
+        detection, cam = self.camera_pose(gray, camera, up)
+        if cam is None:
+            return FrameResult(detection, None)
+        return FrameResult(detection, drone_pose(cam, T_base_camera, tuple(int(i) for i in detection.ids)))
+
+
+def drone_pose(cam: CameraPose, T_base_camera: np.ndarray, ids: tuple[int, ...]) -> DronePose:
+    """base_link in landing_pad from the optical frame's pose, with the covariance carried through."""
+    R_cb = T_base_camera[:3, :3].T  # base -> optical rotation
+    base_in_camera = -R_cb @ T_base_camera[:3, 3]
+    v = base_in_camera - cam.t
+    position = cam.R.T @ v
+    rotation = cam.R.T @ R_cb
+    J = np.zeros((6, 6))
+    J[:3, :3] = cam.R.T @ skew(v)
+    J[:3, 3:] = -cam.R.T
+    J[3:, :3] = -cam.R.T
+    covariance = J @ cam.cov @ J.T
+    return DronePose(position, rotation, 0.5 * (covariance + covariance.T), cam, ids)
