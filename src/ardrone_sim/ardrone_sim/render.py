@@ -111,14 +111,7 @@ class PadRenderer:
     def render(self, T_pad_camera: np.ndarray, noise_sigma: float = 0.0, blur_sigma: float = 0.0,
                rng: np.random.Generator | None = None) -> np.ndarray:
         """A mono8 image of the scene seen by an optical frame at pose T_pad_camera (4x4, camera in landing_pad)."""
-        R, origin = T_pad_camera[:3, :3], T_pad_camera[:3, 3]
-        if origin[2] <= 0.0:
-            raise ValueError(f'camera at height {origin[2]:.3f} m is not above the pad plane')
-        d = self._rays @ R.T
-        hits = d[:, 2] < -1e-9
-        lam = np.where(hits, -origin[2] / np.where(hits, d[:, 2], -1.0), 0.0)
-        x = origin[0] + lam * d[:, 0]
-        y = origin[1] + lam * d[:, 1]
+        x, y, hits = self.floor_points(T_pad_camera)
         value = self._shade_floor(x, y)
         on_pad = hits & (x >= self._pad_lo[0]) & (x <= self._pad_hi[0]) & (y >= self._pad_lo[1]) & (y <= self._pad_hi[1])
         value[on_pad] = WHITE
@@ -133,6 +126,16 @@ class PadRenderer:
         if noise_sigma > 0.0:
             image = image + (rng or np.random.default_rng()).normal(0.0, noise_sigma, image.shape)
         return np.clip(np.rint(image), 0, 255).astype(np.uint8)
+
+    def floor_points(self, T_pad_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Where each sample ray meets the floor: x, y in landing_pad (m) and whether it meets it at all."""
+        R, origin = T_pad_camera[:3, :3], T_pad_camera[:3, 3]
+        if origin[2] <= 0.0:
+            raise ValueError(f'camera at height {origin[2]:.3f} m is not above the pad plane')
+        d = self._rays @ R.T
+        hits = d[:, 2] < -1e-9
+        lam = np.where(hits, -origin[2] / np.where(hits, d[:, 2], -1.0), 0.0)
+        return origin[0] + lam * d[:, 0], origin[1] + lam * d[:, 1], hits
 
     def _shade_floor(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         size = self._floor.shape[0]

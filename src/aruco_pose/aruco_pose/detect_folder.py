@@ -32,7 +32,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('folder', help='folder of images (png, jpg, ...)')
     parser.add_argument('--camera', required=True, help='camera calibration YAML')
     parser.add_argument('--pad', required=True, help='landing pad YAML')
-    parser.add_argument('--refinement', default='subpix', help='corner refinement: none, subpix, contour, apriltag')
+    parser.add_argument('--refinement', default='edges',
+                        help='corner refinement: edges, none, subpix, contour, apriltag')
     parser.add_argument('--mount', choices=['bottom', 'front', 'none'], default='none',
                         help='report base_link of the AR.Drone for this camera; none = the camera itself')
     args = parser.parse_args(argv)

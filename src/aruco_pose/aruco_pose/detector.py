@@ -1,8 +1,11 @@
 """Marker detection with cv2.aruco.ArucoDetector, and tracking: look first in a window around the last detection.
 
-Tracking crops a window around the markers found in the previous frame and, when they are large, shrinks the window so
-the markers are about `track_marker_px` wide before detecting; the corners are then refined on the full-resolution
-pixels. This keeps the cost per frame nearly constant at any range. Nothing found in the window -> full frame.
+Tracking crops a window around the markers found in the previous frame and shrinks it so the markers are about
+`track_marker_px` wide, detects there with a single threshold pass, and refines the corners on the full-resolution
+image. The cost per frame then hardly depends on range. Nothing found in the window -> the full frame.
+
+Refinements: OpenCV's none, subpix, contour and apriltag, and `edges` (edges.py): OpenCV finds the markers unrefined,
+then the four outer edges are fitted in undistorted coordinates.
 """
 from __future__ import annotations
 
@@ -11,6 +14,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from .edges import refine_edges
 from .pad import dictionary_by_name
 
 REFINEMENTS = {
@@ -18,6 +22,7 @@ REFINEMENTS = {
     'subpix': cv2.aruco.CORNER_REFINE_SUBPIX,
     'contour': cv2.aruco.CORNER_REFINE_CONTOUR,
     'apriltag': cv2.aruco.CORNER_REFINE_APRILTAG,
+    'edges': cv2.aruco.CORNER_REFINE_NONE,
 }
 
 
@@ -37,8 +42,12 @@ class Detection:
         return len(self.ids)
 
 
-def detector_parameters(refinement: str = 'subpix', min_distance_to_border: int = 1) -> cv2.aruco.DetectorParameters:
-    """ArucoDetector parameters with the chosen corner refinement (none, subpix, contour, apriltag)."""
+def detector_parameters(refinement: str = 'edges', min_distance_to_border: int = 0) -> cv2.aruco.DetectorParameters:
+    """ArucoDetector parameters for one of REFINEMENTS.
+
+    minDistanceToBorder is 0: OpenCV 4.12+ otherwise drops a marker whose white margin touches the image edge, which
+    is what the bottom camera sees in the last half metre of a landing.
+    """
     if refinement not in REFINEMENTS:
         raise ValueError(f'corner_refinement: unknown method {refinement!r} (known: {", ".join(REFINEMENTS)})')
     params = cv2.aruco.DetectorParameters()
@@ -47,15 +56,27 @@ def detector_parameters(refinement: str = 'subpix', min_distance_to_border: int 
     return params
 
 
+def _window_parameters() -> cv2.aruco.DetectorParameters:
+    """One threshold pass sized for markers of about track_marker_px, which fill most of the window."""
+    params = detector_parameters('none')
+    params.adaptiveThreshWinSizeMin = 7
+    params.adaptiveThreshWinSizeMax = 7
+    params.minMarkerPerimeterRate = 0.15
+    return params
+
+
 class MarkerDetector:
     """Finds the markers of one dictionary, optionally tracking them from frame to frame."""
 
-    def __init__(self, dictionary: str, refinement: str = 'subpix', tracking: bool = True,
-                 track_margin: float = 0.6, track_marker_px: float = 80.0, wanted_ids=None):
-        self._detector = cv2.aruco.ArucoDetector(dictionary_by_name(dictionary),
-                                                 detector_parameters(refinement))
-        self._coarse = cv2.aruco.ArucoDetector(dictionary_by_name(dictionary), detector_parameters('none'))
-        self._refine = refinement != 'none'
+    def __init__(self, dictionary: str, refinement: str = 'edges', tracking: bool = True,
+                 track_margin: float = 0.6, track_marker_px: float = 40.0, wanted_ids=None):
+        aruco_dictionary = dictionary_by_name(dictionary)
+        self._detector = cv2.aruco.ArucoDetector(aruco_dictionary, detector_parameters(refinement))
+        self._window_detector = cv2.aruco.ArucoDetector(aruco_dictionary, _window_parameters())
+        self._cells = aruco_dictionary.markerSize + 2
+        self.refinement = refinement
+        # AprilTag's refinement puts pixel centres at (0.5, 0.5), OpenCV at (0, 0): shift its corners back.
+        self._offset = -0.5 if refinement == 'apriltag' else 0.0
         self.tracking = tracking
         self.track_margin = track_margin
         self.track_marker_px = track_marker_px
@@ -68,19 +89,24 @@ class MarkerDetector:
         """Forget the last detection, e.g. when the camera changes."""
         self._last = None
 
-    def detect(self, gray: np.ndarray) -> Detection:
-        """Markers in a mono8 image: in the tracking window when possible, else in the full frame."""
+    def detect(self, gray: np.ndarray, K: np.ndarray | None = None, D: np.ndarray | None = None) -> Detection:
+        """Markers in a mono8 image: in the tracking window when possible, else in the full frame.
+
+        K and D (the camera's intrinsics) let the `edges` refinement fit straight edges in undistorted coordinates.
+        """
         found = Detection.empty()
         if self.tracking and self._last is not None and len(self._last):
-            found = self._detect_in_window(gray, self._last)
+            found = self._detect_in_window(gray, self._last, K, D)
         if not len(found):
-            found = self._detect(self._detector, gray)
             self.full_frame_runs += 1
+            found = self._detect(self._detector, gray, (self._offset, self._offset))
+            if len(found) and self.refinement == 'edges':
+                found = Detection(found.ids, refine_edges(gray, found.corners, self._cells, K, D))
         self._last = found if len(found) else None
         return found
 
-    def _detect(self, detector: cv2.aruco.ArucoDetector, gray: np.ndarray,
-                offset=(0.0, 0.0), scale: float = 1.0) -> Detection:
+    def _detect(self, detector: cv2.aruco.ArucoDetector, gray: np.ndarray, offset=(0.0, 0.0),
+                scale: float = 1.0) -> Detection:
         corners, ids, _ = detector.detectMarkers(gray)
         if ids is None or len(ids) == 0:
             return Detection.empty()
@@ -91,31 +117,34 @@ class MarkerDetector:
             ids, corners = ids[keep], corners[keep]
         return Detection(ids, corners)
 
-    def _detect_in_window(self, gray: np.ndarray, last: Detection) -> Detection:
+    def _detect_in_window(self, gray: np.ndarray, last: Detection, K, D) -> Detection:
         self.window_runs += 1
         pts = last.corners.reshape(-1, 2)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
-        pad = self.track_margin * (hi - lo).max() + 8.0
-        x0, y0 = np.maximum(np.floor(lo - pad), 0).astype(int)
-        x1 = int(min(np.ceil(hi[0] + pad), gray.shape[1]))
-        y1 = int(min(np.ceil(hi[1] + pad), gray.shape[0]))
+        margin = self.track_margin * (hi - lo).max() + 8.0
+        x0, y0 = np.maximum(np.floor(lo - margin), 0).astype(int)
+        x1 = int(min(np.ceil(hi[0] + margin), gray.shape[1]))
+        y1 = int(min(np.ceil(hi[1] + margin), gray.shape[0]))
+        if x1 - x0 < 16 or y1 - y0 < 16:
+            return Detection.empty()
         window = gray[y0:y1, x0:x1]
         side = min(np.linalg.norm(np.diff(c, axis=0, append=c[:1]), axis=1).min() for c in last.corners)
         scale = min(1.0, self.track_marker_px / max(side, 1.0))
-        if scale >= 0.999:
-            found = self._detect(self._detector, window, (x0, y0))
-        else:
-            small = cv2.resize(window, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
-            found = self._detect(self._coarse, small, (x0, y0), scale)
-            if len(found) and self._refine:
-                found = Detection(found.ids, self._subpixel(window, found.corners - (x0, y0), scale) + (x0, y0))
-        return Detection(found.ids, found.corners, tracked=True) if len(found) else found
+        small = window if scale >= 0.999 else cv2.resize(window, None, fx=scale, fy=scale,
+                                                          interpolation=cv2.INTER_AREA)
+        found = self._detect(self._window_detector, small, (x0, y0), scale)
+        if not len(found):
+            return found
+        return Detection(found.ids, self._refine(gray, found.corners, scale, K, D), tracked=True)
 
-    @staticmethod
-    def _subpixel(window: np.ndarray, corners: np.ndarray, scale: float) -> np.ndarray:
-        """Refine coarse corners (found at reduced scale) on the full-resolution window."""
+    def _refine(self, gray: np.ndarray, corners: np.ndarray, scale: float, K, D) -> np.ndarray:
+        """Full-resolution refinement of corners found in a (possibly shrunk) tracking window."""
+        if self.refinement == 'edges':
+            return refine_edges(gray, corners, self._cells, K, D)
+        if self.refinement == 'none':
+            return corners
         half = max(3, int(round(1.5 / scale)))
         pts = corners.reshape(-1, 1, 2).astype(np.float32)
         criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01)
-        cv2.cornerSubPix(window, pts, (half, half), (-1, -1), criteria)
+        cv2.cornerSubPix(gray, pts, (half, half), (-1, -1), criteria)
         return pts.reshape(-1, 4, 2).astype(np.float64)

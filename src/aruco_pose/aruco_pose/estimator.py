@@ -48,7 +48,7 @@ def up_in_camera(q_xyzw, R_base_camera: np.ndarray) -> np.ndarray | None:
 class PadPoseEstimator:
     """Detects the pad in mono8 images and estimates the drone's pose in landing_pad."""
 
-    def __init__(self, pad: Pad, refinement: str = 'subpix', tracking: bool = True,
+    def __init__(self, pad: Pad, refinement: str = 'edges', tracking: bool = True,
                  solver: SolverConfig = SolverConfig(), **tracking_options):
         self.pad = pad
         self.solver = solver
@@ -63,7 +63,7 @@ class PadPoseEstimator:
     def camera_pose(self, gray: np.ndarray, camera: CameraModel,
                     up: np.ndarray | None = None) -> tuple[Detection, CameraPose | None]:
         """Detect and solve the optical frame's pose; up is world up in the optical frame (from the IMU) or None."""
-        detection = self.detector.detect(gray)
+        detection = self.detector.detect(gray, camera.K, camera.D)
         if not len(detection):
             return detection, None
         markers = [self.pad.marker(int(i)) for i in detection.ids]

@@ -70,7 +70,7 @@ class ArucoPoseNode(Node):
         default_pad = os.path.join(get_package_share_directory('aruco_pose'), 'pads', 'paper_130mm.yaml')
         specs = {
             'pad_file': (default_pad, 'landing pad YAML (dictionary and markers)', None),
-            'corner_refinement': ('subpix', 'none, subpix, contour or apriltag', None),
+            'corner_refinement': ('edges', 'edges, none, subpix, contour or apriltag', None),
             'tracking': (True, 'search a window around the last detection first', None),
             'track_margin': (0.6, 'tracking window margin, as a fraction of the markers\' extent', (0.05, 5.0)),
             'corner_sigma_px': (0.3, 'corner noise floor for the covariance, px', (0.01, 20.0)),

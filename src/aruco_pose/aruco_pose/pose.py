@@ -40,7 +40,7 @@ class SolverConfig:
     corner_sigma_px: float = 0.3
     tilt_sigma: float = 0.01
     ambiguity_ratio: float = 1.5
-    iterations: int = 4
+    iterations: int = 2
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -80,9 +80,9 @@ def level_pose(obj: np.ndarray, norm: np.ndarray, up: np.ndarray) -> tuple[np.nd
     q = -rays[:, :2] / rays[:, 2:3]
     n = len(q)
     A = np.zeros((2 * n, 4))
-    A[0::2] = np.column_stack([q[:, 0], -q[:, 1], np.ones(n), np.zeros(n)])
-    A[1::2] = np.column_stack([q[:, 1], q[:, 0], np.zeros(n), np.ones(n)])
-    a, b, cx, cy = np.linalg.lstsq(A, obj[:, :2].reshape(-1), rcond=None)[0]
+    A[0::2, 0], A[0::2, 1], A[0::2, 2] = q[:, 0], -q[:, 1], 1.0
+    A[1::2, 0], A[1::2, 1], A[1::2, 3] = q[:, 1], q[:, 0], 1.0
+    a, b, cx, cy = np.linalg.solve(A.T @ A, A.T @ obj[:, :2].reshape(-1))
     height = np.hypot(a, b)
     yaw = np.arctan2(b, a)
     Rz = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
@@ -117,18 +117,17 @@ def refine(R: np.ndarray, t: np.ndarray, obj: np.ndarray, norm: np.ndarray, foca
            up: np.ndarray | None) -> CameraPose:
     """Gauss-Newton on pixel reprojection error (plus the attitude prior when up is given); covariance from J^T J."""
     n = len(obj)
+    px = config.corner_sigma_px
     for _ in range(config.iterations):
-        r, J = _residuals(R, t, obj, norm, focal, config, up, 1.0)
-        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        r, J = _residuals(R, t, obj, norm, focal, config, up, px)
+        H = J.T @ J
+        step = np.linalg.solve(H + 1e-12 * np.trace(H) * np.eye(6), -J.T @ r)
         R = exp_so3(step[:3]) @ R
         t = t + step[3:]
-        if np.abs(step).max() < 1e-10:
-            break
-    r, _ = _residuals(R, t, obj, norm, focal, config, None, 1.0)
-    rms = float(np.sqrt(np.mean(r[:2 * n] ** 2)))
-    sigma = max(config.corner_sigma_px, rms)
-    _, J = _residuals(R, t, obj, norm, focal, config, up, sigma)
-    cov = np.linalg.pinv(J.T @ J)
+    r, J = _residuals(R, t, obj, norm, focal, config, up, px)
+    rms = px * float(np.sqrt(np.mean(r[:2 * n] ** 2)))
+    J[:2 * n] *= px / max(px, rms)  # pixel noise: the larger of the configured floor and what the fit left
+    cov = np.linalg.inv(J.T @ J)
     return CameraPose(R, t, cov, rms, False)
 
 

@@ -1,0 +1,148 @@
+"""The node over real DDS: synthetic Image, CameraInfo and Imu publishers in, PoseStamped and covariance out."""
+import threading
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from ardrone_sim.render import PadRenderer
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from render_helpers import camera, drone_frame
+from sensor_msgs.msg import CameraInfo, Image, Imu
+
+from aruco_pose.node import ArucoPoseNode, ParameterError
+from aruco_pose.pad import load_pad
+
+
+@pytest.fixture
+def context(domain_id):
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain_id)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture
+def graph(context, config_dir):
+    """The node under test and a peer node with the publishers and subscribers, spun in a background executor."""
+    node = ArucoPoseNode(context=context, parameter_overrides=[
+        Parameter('pad_file', value=str(config_dir / 'pads' / 'paper_130mm.yaml'))])
+    peer = rclpy.create_node('peer', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(peer)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    yield node, peer
+    executor.shutdown()
+    thread.join(timeout=5)
+    node.destroy_node()
+    peer.destroy_node()
+
+
+def _wait(predicate, timeout=10.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def _camera_info(cam, frame):
+    msg = CameraInfo(width=cam.width, height=cam.height, distortion_model='plumb_bob')
+    msg.header.frame_id = frame
+    msg.k = [float(v) for v in cam.K.reshape(-1)]
+    msg.d = [float(v) for v in cam.D]
+    return msg
+
+
+def _image(gray, frame, stamp, encoding='mono8'):
+    data = gray if encoding == 'mono8' else np.repeat(gray[..., None], 3, axis=2)
+    msg = Image(height=gray.shape[0], width=gray.shape[1], encoding=encoding,
+                step=gray.shape[1] * (1 if encoding == 'mono8' else 3), data=data.tobytes())
+    msg.header.frame_id = frame
+    msg.header.stamp = stamp
+    return msg
+
+
+def test_poses_come_out_with_the_image_stamp_frame_and_value(graph, config_dir):
+    node, peer = graph
+    cam = camera(config_dir, 'bottom')
+    pad = load_pad(config_dir / 'pads' / 'paper_130mm.yaml')
+    image, T_pad_base, q = drone_frame(PadRenderer(cam, pad, supersample=3), (0.05, -0.04, 0.8),
+                                       (0.02, -0.03, 0.7), 'bottom')
+    poses, covs = [], []
+    peer.create_subscription(PoseStamped, 'aruco_pose/pose', poses.append, 10)
+    peer.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', covs.append, 10)
+    images = peer.create_publisher(Image, 'ardrone/image_raw', qos_profile_sensor_data)
+    infos = peer.create_publisher(CameraInfo, 'ardrone/camera_info', qos_profile_sensor_data)
+    imus = peer.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data)
+    assert _wait(lambda: images.get_subscription_count() and infos.get_subscription_count())
+
+    stamp = rclpy.time.Time(seconds=1234, nanoseconds=500_000_000).to_msg()
+    imu = Imu()
+    imu.header.stamp = stamp
+    imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = (float(v) for v in q)
+    # Before any camera_info the image waits (counted); then each rgb8 image gives one pose.
+    images.publish(_image(image, 'ardrone_bottom_optical', stamp))
+    assert _wait(lambda: node.counters['no_camera_info'] == 1)
+    for _ in range(3):
+        infos.publish(_camera_info(cam, 'ardrone_bottom_optical'))
+        imus.publish(imu)
+        time.sleep(0.05)
+    images.publish(_image(image, 'ardrone_bottom_optical', stamp, 'rgb8'))
+    assert _wait(lambda: poses and covs), node.counters
+    pose, cov = poses[0], covs[0]
+    assert pose.header.frame_id == 'landing_pad' and cov.header.frame_id == 'landing_pad'
+    assert (pose.header.stamp.sec, pose.header.stamp.nanosec) == (1234, 500_000_000)
+    got = np.array([pose.pose.position.x, pose.pose.position.y, pose.pose.position.z])
+    np.testing.assert_allclose(got, T_pad_base[:3, 3], atol=0.008)
+    q_out = [pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z, pose.pose.orientation.w]
+    assert abs(abs(np.dot(q_out, q)) - 1.0) < 1e-3
+    covariance = np.array(cov.pose.covariance).reshape(6, 6)
+    assert np.allclose(covariance, covariance.T) and np.all(np.linalg.eigvalsh(covariance) > 0)
+
+
+def test_bad_images_are_dropped_and_counted_and_the_node_keeps_running(graph, config_dir):
+    node, peer = graph
+    cam = camera(config_dir, 'bottom')
+    images = peer.create_publisher(Image, 'ardrone/image_raw', qos_profile_sensor_data)
+    infos = peer.create_publisher(CameraInfo, 'ardrone/camera_info', qos_profile_sensor_data)
+    assert _wait(lambda: images.get_subscription_count() and infos.get_subscription_count())
+    for _ in range(3):
+        infos.publish(_camera_info(cam, 'ardrone_bottom_optical'))
+        time.sleep(0.05)
+    gray = np.full((cam.height, cam.width), 128, np.uint8)
+    stamp = rclpy.time.Time(seconds=1).to_msg()
+    short = _image(gray, 'ardrone_bottom_optical', stamp)
+    short.data = short.data[:-10]
+    odd = _image(gray, 'ardrone_bottom_optical', stamp)
+    odd.encoding = 'yuv422'
+    small = _image(gray[:100, :100].copy(), 'ardrone_bottom_optical', stamp)
+    unknown_frame = _image(gray, 'somewhere_optical', stamp)
+    for msg in (short, odd, odd, small, unknown_frame):
+        images.publish(msg)
+        time.sleep(0.02)
+    assert _wait(lambda: node.counters['dropped'] == 5), node.counters
+    images.publish(_image(gray, 'ardrone_bottom_optical', stamp))
+    assert _wait(lambda: node.counters['images'] == 6), node.counters
+    assert node.counters['poses'] == 0 and node.counters['dropped'] == 5
+
+
+@pytest.mark.parametrize('overrides, name', [
+    ([Parameter('pad_file', value='/nonexistent/pad.yaml')], 'pad_file'),
+    ([Parameter('corner_refinement', value='magic')], 'corner_refinement'),
+    ([Parameter('front_camera_xyz', value=[0.1, 0.2])], 'front_camera_xyz'),
+])
+def test_bad_parameters_stop_the_node_naming_them(context, overrides, name):
+    with pytest.raises(ParameterError, match=f'parameter {name}'):
+        ArucoPoseNode(context=context, parameter_overrides=overrides)
+
+
+def test_out_of_range_parameter_is_refused(context):
+    with pytest.raises(rclpy.exceptions.InvalidParameterValueException, match='corner_sigma_px'):
+        ArucoPoseNode(context=context, parameter_overrides=[Parameter('corner_sigma_px', value=-1.0)])

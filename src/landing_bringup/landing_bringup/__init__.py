@@ -1,0 +1,1 @@
+"""Bringing the landing graph up, and the commands that measure it."""

@@ -1,0 +1,66 @@
+"""Starting installed ROS executables as child processes with the graph's environment, and stopping them all."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+from pathlib import Path
+
+from ament_index_python.packages import PackageNotFoundError, get_package_prefix, get_package_share_directory
+
+
+def executable(package: str, name: str) -> str:
+    """Path of an installed executable, as `ros2 run package name` finds it."""
+    try:
+        path = Path(get_package_prefix(package)) / 'lib' / package / name
+    except PackageNotFoundError as exc:
+        raise FileNotFoundError(f'package {package!r} is not installed (source install/setup.bash)') from exc
+    if not os.access(path, os.X_OK):
+        raise FileNotFoundError(f'{path} is not an executable of {package}')
+    return str(path)
+
+
+def graph_environment(domain_id: int) -> dict[str, str]:
+    """The environment every process of the graph runs with: its own ROS_DOMAIN_ID and config/fastdds.xml."""
+    env = dict(os.environ)
+    profile = os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE') or str(
+        Path(get_package_share_directory('landing_bringup')) / 'config' / 'fastdds.xml')
+    env.update(ROS_DOMAIN_ID=str(domain_id), RMW_IMPLEMENTATION='rmw_fastrtps_cpp',
+               FASTRTPS_DEFAULT_PROFILES_FILE=profile, FASTDDS_DEFAULT_PROFILES_FILE=profile,
+               PYTHONUNBUFFERED='1')
+    return env
+
+
+class ProcessGroup:
+    """Child processes that all stop together: SIGINT first, then SIGKILL after a grace period."""
+
+    def __init__(self, log_dir: Path):
+        self.log_dir = log_dir
+        self.children: dict[str, subprocess.Popen] = {}
+
+    def start(self, label: str, argv: list[str], env: dict[str, str]) -> subprocess.Popen:
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        log = open(self.log_dir / f'{label}.log', 'wb')
+        child = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        log.close()
+        self.children[label] = child
+        return child
+
+    def dead(self) -> dict[str, int]:
+        """Children that have exited, with their exit codes."""
+        return {label: c.returncode for label, c in self.children.items() if c.poll() is not None}
+
+    def log_tail(self, label: str, lines: int = 5) -> str:
+        path = self.log_dir / f'{label}.log'
+        return '\n'.join(path.read_text(errors='replace').splitlines()[-lines:]) if path.exists() else ''
+
+    def stop(self, grace: float = 5.0) -> None:
+        for child in self.children.values():
+            if child.poll() is None:
+                os.killpg(child.pid, signal.SIGINT)
+        for child in self.children.values():
+            try:
+                child.wait(timeout=grace)
+            except subprocess.TimeoutExpired:
+                os.killpg(child.pid, signal.SIGKILL)
+                child.wait()

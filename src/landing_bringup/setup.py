@@ -1,0 +1,27 @@
+from setuptools import find_packages, setup
+
+package_name = 'landing_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', ['../../config/fastdds.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='landing team',
+    maintainer_email='dev@example.com',
+    description='Starts the landing graph; pose demo and benchmarks.',
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+    entry_points={
+        'console_scripts': [
+            'pose_demo = landing_bringup.pose_demo:main',
+            'bench_aruco = landing_bringup.bench_aruco:main',
+        ],
+    },
+)
