@@ -5,7 +5,8 @@ Tracking crops a window around the markers found in the previous frame and shrin
 image. The cost per frame then hardly depends on range. Nothing found in the window -> the full frame.
 
 Refinements: OpenCV's none, subpix, contour and apriltag, and `edges` (edges.py): OpenCV finds the markers unrefined,
-then the four outer edges are fitted in undistorted coordinates.
+then the four outer edges are fitted in undistorted coordinates. With `edges` the full frame is searched
+coarse to fine: first at half resolution (near and mid-range markers), then at full resolution (small, far ones).
 """
 from __future__ import annotations
 
@@ -56,12 +57,22 @@ def detector_parameters(refinement: str = 'edges', min_distance_to_border: int =
     return params
 
 
+def _coarse_parameters(image_shape: tuple[int, int], min_perimeter_px: float) -> cv2.aruco.DetectorParameters:
+    """Two threshold passes (windows 3 and 13 px) instead of OpenCV's three: the half-resolution pass covers the
+    large markers that need the 23 px window. Candidates shorter than min_perimeter_px are not worth decoding (the
+    floor's texture makes thousands of them in a small image, and they cost more than all the rest)."""
+    params = detector_parameters('none')
+    params.adaptiveThreshWinSizeMax = 13
+    params.minMarkerPerimeterRate = max(params.minMarkerPerimeterRate, min_perimeter_px / max(image_shape))
+    return params
+
+
 def _window_parameters() -> cv2.aruco.DetectorParameters:
     """One threshold pass sized for markers of about track_marker_px, which fill most of the window."""
     params = detector_parameters('none')
     params.adaptiveThreshWinSizeMin = 7
     params.adaptiveThreshWinSizeMax = 7
-    params.minMarkerPerimeterRate = 0.15
+    params.adaptiveThreshWinSizeStep = 4
     return params
 
 
@@ -72,7 +83,10 @@ class MarkerDetector:
                  track_margin: float = 0.6, track_marker_px: float = 40.0, wanted_ids=None):
         aruco_dictionary = dictionary_by_name(dictionary)
         self._detector = cv2.aruco.ArucoDetector(aruco_dictionary, detector_parameters(refinement))
-        self._window_detector = cv2.aruco.ArucoDetector(aruco_dictionary, _window_parameters())
+        self._window_params = _window_parameters()
+        self._window_detector = cv2.aruco.ArucoDetector(aruco_dictionary, self._window_params)
+        self._dictionary = aruco_dictionary
+        self._coarse_detectors: dict[tuple, cv2.aruco.ArucoDetector] = {}
         self._cells = aruco_dictionary.markerSize + 2
         self.refinement = refinement
         # AprilTag's refinement puts pixel centres at (0.5, 0.5), OpenCV at (0, 0): shift its corners back.
@@ -99,19 +113,40 @@ class MarkerDetector:
             found = self._detect_in_window(gray, self._last, K, D)
         if not len(found):
             self.full_frame_runs += 1
-            found = self._detect(self._detector, gray, (self._offset, self._offset))
-            if len(found) and self.refinement == 'edges':
-                found = Detection(found.ids, refine_edges(gray, found.corners, self._cells, K, D))
+            found = self._detect_full_frame(gray, K, D)
         self._last = found if len(found) else None
         return found
 
+    def _detect_full_frame(self, gray: np.ndarray, K, D) -> Detection:
+        if self.refinement != 'edges':
+            return self._detect(self._detector, gray, (self._offset, self._offset))
+        found = Detection.empty()
+        if min(gray.shape) >= 200:
+            half = cv2.resize(gray, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
+            found = self._detect(self._coarse(half.shape, 32.0), half, scale=0.5)
+        if not len(found):
+            found = self._detect(self._coarse(gray.shape, 16.0), gray)
+        if len(found):
+            found = Detection(found.ids, refine_edges(gray, found.corners, self._cells, K, D))
+        return found
+
+    def _coarse(self, shape: tuple[int, int], min_perimeter_px: float) -> cv2.aruco.ArucoDetector:
+        key = (shape, min_perimeter_px)
+        if key not in self._coarse_detectors:
+            self._coarse_detectors[key] = cv2.aruco.ArucoDetector(self._dictionary,
+                                                                  _coarse_parameters(shape, min_perimeter_px))
+        return self._coarse_detectors[key]
+
     def _detect(self, detector: cv2.aruco.ArucoDetector, gray: np.ndarray, offset=(0.0, 0.0),
                 scale: float = 1.0) -> Detection:
+        """Markers found by detector in gray, whose pixels are those of the full image scaled by scale and shifted
+        by offset; corners are returned in full-image pixels."""
         corners, ids, _ = detector.detectMarkers(gray)
         if ids is None or len(ids) == 0:
             return Detection.empty()
         ids = np.asarray(ids).reshape(-1).astype(np.int64)
-        corners = np.asarray(corners, dtype=np.float64).reshape(-1, 4, 2) / scale + np.asarray(offset)
+        corners = np.asarray(corners, dtype=np.float64).reshape(-1, 4, 2)
+        corners = (corners + 0.5) / scale - 0.5 + np.asarray(offset)  # pixel centres of a resized image
         if self._wanted is not None:
             keep = np.isin(ids, self._wanted)
             ids, corners = ids[keep], corners[keep]
@@ -132,6 +167,11 @@ class MarkerDetector:
         scale = min(1.0, self.track_marker_px / max(side, 1.0))
         small = window if scale >= 0.999 else cv2.resize(window, None, fx=scale, fy=scale,
                                                           interpolation=cv2.INTER_AREA)
+        # Only candidates at least half the size the markers had are worth decoding; small ones get a second,
+        # finer threshold pass.
+        self._window_params.minMarkerPerimeterRate = min(0.9, 2.0 * side * scale / max(small.shape))
+        self._window_params.adaptiveThreshWinSizeMin = 3 if side * scale < 30.0 else 7
+        self._window_detector.setDetectorParameters(self._window_params)
         found = self._detect(self._window_detector, small, (x0, y0), scale)
         if not len(found):
             return found

@@ -13,6 +13,11 @@ import numpy as np
 _UNDISTORT = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 1e-10)
 SAMPLES = 16  # edge points per edge
 STEPS = 17  # samples across the edge, over +-half
+_ALONG = np.linspace(0.12, 0.88, SAMPLES)[None, :, None]
+_ACROSS = np.linspace(-1.0, 1.0, STEPS)[None, :]
+_MIDS = 0.5 * (_ACROSS[:, 1:] + _ACROSS[:, :-1])
+_NEXT = np.array([1, 2, 3, 0])
+_PREVIOUS = np.array([3, 0, 1, 2])
 
 
 def refine_edges(gray: np.ndarray, corners: np.ndarray, cells: int, K: np.ndarray | None = None,
@@ -31,36 +36,33 @@ def refine_edges(gray: np.ndarray, corners: np.ndarray, cells: int, K: np.ndarra
 def _refine(gray, quads, cells, K, D, narrow: bool) -> np.ndarray:
     """One pass over all markers at once: quads (N, 4, 2) -> refined (N, 4, 2)."""
     start = quads.reshape(-1, 2)
-    end = np.roll(quads, -1, axis=1).reshape(-1, 2)
-    length = np.linalg.norm(end - start, axis=1)
-    direction = (end - start) / np.maximum(length, 1e-9)[:, None]
+    edge = quads[:, _NEXT].reshape(-1, 2) - start
+    length = np.sqrt((edge ** 2).sum(axis=1))
+    direction = edge / np.maximum(length, 1e-9)[:, None]
     normal = np.column_stack([direction[:, 1], -direction[:, 0]])
-    outward = np.einsum('ij,ij->i', normal, start - np.repeat(quads.mean(axis=1), 4, axis=0))
+    outward = (normal * (start - np.repeat(quads.mean(axis=1), 4, axis=0))).sum(axis=1)
     normal[outward < 0.0] *= -1.0  # from the black border out to the white margin
-    half = np.clip(0.45 * length / cells, 1.5, 2.5 if narrow else 8.0)
-    along = np.linspace(0.12, 0.88, SAMPLES)[None, :, None] * (length[:, None, None] * direction[:, None, :])
-    base = start[:, None, :] + along                                           # (E, S, 2)
-    offsets = np.linspace(-1.0, 1.0, STEPS)[None, :] * half[:, None]          # (E, T)
+    half = np.minimum(np.maximum(0.45 * length / cells, 1.5), 2.5 if narrow else 8.0)
+    base = start[:, None, :] + _ALONG * edge[:, None, :]                       # (E, S, 2)
+    offsets = _ACROSS * half[:, None]                                          # (E, T)
     grid = base[:, :, None, :] + offsets[:, None, :, None] * normal[:, None, None, :]
     flat = grid.reshape(1, -1, 2).astype(np.float32)
     samples = cv2.remap(gray, flat[..., 0], flat[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     samples = samples.reshape(grid.shape[:3]).astype(np.float64)                # (E, S, T)
-    gradient = np.clip(np.diff(samples, axis=2), 0.0, None)
+    gradient = np.maximum(samples[:, :, 1:] - samples[:, :, :-1], 0.0)
     weight = gradient.sum(axis=2)
     good = (samples[:, :, -1] - samples[:, :, 0] > 20.0) & (weight > 0.0)      # a clear dark-to-light step
-    mids = 0.5 * (offsets[:, 1:] + offsets[:, :-1])                            # (E, T-1)
-    shift = np.einsum('est,et->es', gradient, mids) / np.maximum(weight, 1e-9)
+    shift = (gradient @ _MIDS[0]) * half[:, None] / np.maximum(weight, 1e-9)
     points = base + shift[..., None] * normal[:, None, :]                      # (E, S, 2)
     points = _undistort(points.reshape(-1, 2), K, D).reshape(points.shape)
     centre, axis = _fit_lines(points, good)
-    refined = _distort(_intersect(np.roll(centre.reshape(-1, 4, 2), 1, axis=1), np.roll(axis.reshape(-1, 4, 2), 1,
-                                                                                       axis=1),
-                                  centre.reshape(-1, 4, 2), axis.reshape(-1, 4, 2)).reshape(-1, 2), K, D)
-    refined = refined.reshape(quads.shape)
+    centre, axis = centre.reshape(-1, 4, 2), axis.reshape(-1, 4, 2)
+    corners = _intersect(centre[:, _PREVIOUS], axis[:, _PREVIOUS], centre, axis)  # corner j: edges j-1 and j
+    refined = _distort(corners.reshape(-1, 2), K, D).reshape(quads.shape)
     limit = np.maximum(3.0, 0.5 * length.reshape(-1, 4).min(axis=1) / cells)
     usable = ((good.sum(axis=1) >= 4) & (length >= 8.0)).reshape(-1, 4).all(axis=1)
-    usable &= np.all(np.isfinite(refined), axis=(1, 2))
-    usable &= np.abs(np.nan_to_num(refined, nan=1e9) - quads).max(axis=(1, 2)) <= limit
+    with np.errstate(invalid='ignore'):
+        usable &= np.abs(refined - quads).max(axis=(1, 2)) <= limit  # false for NaN (parallel edges) too
     return np.where(usable[:, None, None], refined, quads)
 
 
@@ -79,13 +81,11 @@ def _distort(points, K, D):
 
 def _fit_lines(points, good):
     """Per edge, the line through its good points by total least squares: centre (E, 2) and unit direction (E, 2)."""
-    w = good.astype(np.float64)
-    count = np.maximum(w.sum(axis=1), 1.0)
-    centre = np.einsum('es,esd->ed', w, points) / count[:, None]
-    d = (points - centre[:, None, :]) * w[..., None]
-    cxx = np.einsum('es,es->e', d[..., 0], d[..., 0])
-    cyy = np.einsum('es,es->e', d[..., 1], d[..., 1])
-    cxy = np.einsum('es,es->e', d[..., 0], d[..., 1])
+    w = good.astype(np.float64)[..., None]
+    centre = (w * points).sum(axis=1) / np.maximum(w.sum(axis=1), 1.0)
+    d = (points - centre[:, None, :]) * w
+    cxx, cyy = (d[..., 0] ** 2).sum(axis=1), (d[..., 1] ** 2).sum(axis=1)
+    cxy = (d[..., 0] * d[..., 1]).sum(axis=1)
     angle = 0.5 * np.arctan2(2.0 * cxy, cxx - cyy)
     return centre, np.column_stack([np.cos(angle), np.sin(angle)])
 

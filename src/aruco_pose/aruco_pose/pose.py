@@ -40,7 +40,7 @@ class SolverConfig:
     corner_sigma_px: float = 0.3
     tilt_sigma: float = 0.01
     ambiguity_ratio: float = 1.5
-    iterations: int = 2
+    iterations: int = 1
 
 
 def skew(v: np.ndarray) -> np.ndarray:

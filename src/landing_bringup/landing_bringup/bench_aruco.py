@@ -3,7 +3,8 @@
 Sequences at 640x360 (the AR.Drone's stream, bottom calibration) and 320x240 (the bottom sensor's QVGA, same lens), ranges
 0.2-4 m, view angles 0-60 degrees off the marker's normal. Per method: detection rate, translation error (marker in the
 camera) and camera position error (what landing uses) as % of range, rotation error, flipped solutions (rotation error
-above 10 degrees), and ms per frame on one core, full frame and tracking. The baseline is cv2.aruco.ArucoDetector with
+above 10 degrees), and ms per frame on one core, full frame and tracking (all frames, and the frames found in the
+tracking window alone). The baseline is cv2.aruco.ArucoDetector with
 default parameters plus solvePnP(IPPE_SQUARE); the paper ran at 24 Hz.
 """
 from __future__ import annotations
@@ -121,11 +122,15 @@ class Ours:
         _, cam = self.estimator.camera_pose(gray, camera, up if self.imu else None)
         return None if cam is None else (cam.R, cam.t)
 
+    def full_frame_runs(self) -> int:
+        return self.estimator.detector.full_frame_runs
+
 
 def evaluate(method_factory, samples: list[Sample], camera: CameraModel, imu_sigma: float,
              rng: np.random.Generator) -> dict:
     """Run one method over all samples, one sequence at a time (tracking state carries within a sequence)."""
     rows, seconds, method, current = [], 0.0, None, None
+    window_seconds, window_frames = 0.0, 0
     for sample in samples:
         if sample.sequence != current:
             method, current = method_factory(sample.pad), sample.sequence
@@ -133,9 +138,13 @@ def evaluate(method_factory, samples: list[Sample], camera: CameraModel, imu_sig
         R_true, t_true = T_camera_pad[:3, :3], T_camera_pad[:3, 3]
         tilt = Rotation.from_rotvec(rng.normal(0.0, imu_sigma, 3)).as_matrix()
         up = tilt @ R_true[:, 2]
+        full_frames = getattr(method, 'full_frame_runs', lambda: None)()
         start = time.perf_counter()
         got = method.pose(sample.gray, camera, up)
-        seconds += time.perf_counter() - start
+        elapsed = time.perf_counter() - start
+        seconds += elapsed
+        if full_frames is not None and method.estimator.detector.tracking and method.full_frame_runs() == full_frames:
+            window_seconds, window_frames = window_seconds + elapsed, window_frames + 1
         rng_ = float(np.linalg.norm(t_true))
         if got is None:
             rows.append(None)
@@ -155,6 +164,8 @@ def evaluate(method_factory, samples: list[Sample], camera: CameraModel, imu_sig
         'rotation_median_deg': float(np.median(found[:, 2])) if len(found) else None,
         'flip_rate': float(np.mean(found[:, 2] > FLIP_DEG)) if len(found) else None,
         'ms_per_frame': 1000 * seconds / max(len(rows), 1),
+        'tracked_frames': window_frames,
+        'ms_per_tracked_frame': 1000 * window_seconds / window_frames if window_frames else None,
     }
 
 
@@ -174,7 +185,7 @@ def _fmt(value, pattern='{:.2f}'):
 
 def print_table(results: dict) -> None:
     header = (f'{"resolution":10} {"method":40} {"detect":>7} {"trans med":>9} {"p95":>6} {"pos med":>8} {"p95":>6} '
-              f'{"rot med":>7} {"flips":>6} {"ms/frame":>8} {"fps":>7}')
+              f'{"rot med":>7} {"flips":>6} {"ms/frame":>8} {"fps":>7} {"tracked":>8} {"fps":>6}')
     print(header)
     print('-' * len(header))
     for resolution, methods in results.items():
@@ -184,7 +195,8 @@ def print_table(results: dict) -> None:
                   f'{_fmt(r["translation_median_pct"]):>8}% {_fmt(r["translation_p95_pct"]):>5}% '
                   f'{_fmt(r["position_median_pct"]):>7}% {_fmt(r["position_p95_pct"]):>5}% '
                   f'{_fmt(r["rotation_median_deg"]):>6}° {_fmt(r["flip_rate"], "{:.2%}"):>6} '
-                  f'{r["ms_per_frame"]:8.3f} {fps:7.0f}')
+                  f'{r["ms_per_frame"]:8.3f} {fps:7.0f} {_fmt(r["ms_per_tracked_frame"], "{:.3f}"):>8} '
+                  f'{_fmt(r["ms_per_tracked_frame"] and 1000 / r["ms_per_tracked_frame"], "{:.0f}"):>6}')
         print(f'{resolution:10} {"paper (Fattahi Sani & Karimian 2017)":40} {"":>7} {"":>9} {"":>6} {"":>8} {"":>6} '
               f'{"":>7} {"":>6} {1000 / PAPER_HZ:8.3f} {PAPER_HZ:7.0f}')
 
