@@ -57,12 +57,12 @@ def detector_parameters(refinement: str = 'edges', min_distance_to_border: int =
     return params
 
 
-def _coarse_parameters(image_shape: tuple[int, int], min_perimeter_px: float) -> cv2.aruco.DetectorParameters:
-    """Two threshold passes (windows 3 and 13 px) instead of OpenCV's three: the half-resolution pass covers the
-    large markers that need the 23 px window. Candidates shorter than min_perimeter_px are not worth decoding (the
-    floor's texture makes thousands of them in a small image, and they cost more than all the rest)."""
+def _coarse_parameters(image_shape: tuple[int, int], min_perimeter_px: float,
+                       max_window: int) -> cv2.aruco.DetectorParameters:
+    """Unrefined detection with threshold windows 3 .. max_window px. Candidates shorter than min_perimeter_px are not
+    worth decoding (the floor's texture makes thousands of them in a small image, and they cost more than the rest)."""
     params = detector_parameters('none')
-    params.adaptiveThreshWinSizeMax = 13
+    params.adaptiveThreshWinSizeMax = max_window
     params.minMarkerPerimeterRate = max(params.minMarkerPerimeterRate, min_perimeter_px / max(image_shape))
     return params
 
@@ -121,20 +121,20 @@ class MarkerDetector:
         if self.refinement != 'edges':
             return self._detect(self._detector, gray, (self._offset, self._offset))
         found = Detection.empty()
-        if min(gray.shape) >= 200:
+        if min(gray.shape) >= 200:  # half resolution, windows 3 and 13 px: near and mid-range markers, cheaply
             half = cv2.resize(gray, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
-            found = self._detect(self._coarse(half.shape, 32.0), half, scale=0.5)
-        if not len(found):
-            found = self._detect(self._coarse(gray.shape, 16.0), gray)
+            found = self._detect(self._coarse(half.shape, 32.0, 13), half, scale=0.5)
+        if not len(found):  # full resolution, OpenCV's three windows: small, far markers
+            found = self._detect(self._coarse(gray.shape, 16.0, 23), gray)
         if len(found):
             found = Detection(found.ids, refine_edges(gray, found.corners, self._cells, K, D))
         return found
 
-    def _coarse(self, shape: tuple[int, int], min_perimeter_px: float) -> cv2.aruco.ArucoDetector:
-        key = (shape, min_perimeter_px)
+    def _coarse(self, shape: tuple[int, int], min_perimeter_px: float, max_window: int) -> cv2.aruco.ArucoDetector:
+        key = (shape, min_perimeter_px, max_window)
         if key not in self._coarse_detectors:
-            self._coarse_detectors[key] = cv2.aruco.ArucoDetector(self._dictionary,
-                                                                  _coarse_parameters(shape, min_perimeter_px))
+            self._coarse_detectors[key] = cv2.aruco.ArucoDetector(
+                self._dictionary, _coarse_parameters(shape, min_perimeter_px, max_window))
         return self._coarse_detectors[key]
 
     def _detect(self, detector: cv2.aruco.ArucoDetector, gray: np.ndarray, offset=(0.0, 0.0),

@@ -206,11 +206,12 @@ def _report(sent, received, run_dir: Path, args) -> int:
     summary = {
         'frames': len(rows), 'visible': len(visible), 'detected': len(found),
         'detection_rate': round(len(found) / max(len(visible), 1), 4),
-        'false_detections': sum(1 for r in rows if not r['visible'] and r['error_m'] is not None),
+        'gross_errors': sum(1 for r in rows if r['error_m'] is not None and r['error_m'] > 0.2 * r['range_m']),
         'median_error_pct_of_range': round(float(np.median(errors)), 3) if len(found) else None,
         'max_error_m': max((r['error_m'] for r in found), default=None),
     }
-    ok = summary['detection_rate'] >= 0.9 and len(found) > 0 and summary['median_error_pct_of_range'] < 2.0
+    ok = (summary['detection_rate'] >= 0.9 and len(found) > 0 and summary['median_error_pct_of_range'] < 2.0
+          and summary['gross_errors'] == 0)
     summary['outcome'] = 'ok' if ok else 'poor estimates'
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'frames': rows,
