@@ -94,7 +94,7 @@ class MarkerDetector:
         self.tracking = tracking
         self.track_margin = track_margin
         self.track_marker_px = track_marker_px
-        self._wanted = None if wanted_ids is None else np.asarray(sorted(wanted_ids))
+        self._wanted = None if wanted_ids is None else {int(i) for i in wanted_ids}
         self._last: Detection | None = None
         self.full_frame_runs = 0
         self.window_runs = 0
@@ -148,7 +148,7 @@ class MarkerDetector:
         corners = np.asarray(corners, dtype=np.float64).reshape(-1, 4, 2)
         corners = (corners + 0.5) / scale - 0.5 + np.asarray(offset)  # pixel centres of a resized image
         if self._wanted is not None:
-            keep = np.isin(ids, self._wanted)
+            keep = [i for i, marker_id in enumerate(ids) if marker_id in self._wanted]
             ids, corners = ids[keep], corners[keep]
         return Detection(ids, corners)
 
@@ -163,7 +163,7 @@ class MarkerDetector:
         if x1 - x0 < 16 or y1 - y0 < 16:
             return Detection.empty()
         window = gray[y0:y1, x0:x1]
-        side = min(np.linalg.norm(np.diff(c, axis=0, append=c[:1]), axis=1).min() for c in last.corners)
+        side = float(np.sqrt(((last.corners - last.corners[:, [1, 2, 3, 0]]) ** 2).sum(axis=2).min()))
         scale = min(1.0, self.track_marker_px / max(side, 1.0))
         small = window if scale >= 0.999 else cv2.resize(window, None, fx=scale, fy=scale,
                                                           interpolation=cv2.INTER_AREA)

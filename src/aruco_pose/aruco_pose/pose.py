@@ -73,22 +73,22 @@ def level_pose(obj: np.ndarray, norm: np.ndarray, up: np.ndarray) -> tuple[np.nd
     if np.linalg.norm(x) < 1e-6:
         x = np.array([0.0, 1.0, 0.0]) - z[1] * z
     x /= np.linalg.norm(x)
-    L = np.vstack([x, np.cross(z, x), z])  # optical -> level frame (z up, yaw arbitrary)
-    rays = np.column_stack([norm, np.ones(len(norm))]) @ L.T
+    y = np.array([z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]])
+    L = np.array([x, y, z])  # optical -> level frame (z up, yaw arbitrary)
+    rays = norm @ L[:, :2].T + L[:, 2]
     if np.any(rays[:, 2] >= -1e-9):
         return None  # a ray that does not go down cannot meet the floor
-    q = -rays[:, :2] / rays[:, 2:3]
-    n = len(q)
-    A = np.zeros((2 * n, 4))
-    A[0::2, 0], A[0::2, 1], A[0::2, 2] = q[:, 0], -q[:, 1], 1.0
-    A[1::2, 0], A[1::2, 1], A[1::2, 3] = q[:, 1], q[:, 0], 1.0
-    a, b, cx, cy = np.linalg.solve(A.T @ A, A.T @ obj[:, :2].reshape(-1))
-    height = np.hypot(a, b)
-    yaw = np.arctan2(b, a)
-    Rz = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
-    R_pad_cam = Rz @ L
+    # Level-frame floor points at unit height, as complex numbers: pad = w * q + c, with w = height * e^(i yaw).
+    q = -(rays[:, 0] + 1j * rays[:, 1]) / rays[:, 2]
+    pad = obj[:, 0] + 1j * obj[:, 1]
+    qc, pc = q - q.mean(), pad - pad.mean()
+    w = np.vdot(qc, pc) / np.vdot(qc, qc).real
+    c = pad.mean() - w * q.mean()
+    height = abs(w)
+    cos, sin = w.real / height, w.imag / height
+    R_pad_cam = np.array([[cos, -sin, 0.0], [sin, cos, 0.0], [0.0, 0.0, 1.0]]) @ L
     R = R_pad_cam.T
-    return R, -R @ np.array([cx, cy, height])
+    return R, -R @ np.array([c.real, c.imag, height])
 
 
 def ippe_candidates(obj: np.ndarray, pixels: np.ndarray, K: np.ndarray, D: np.ndarray,
