@@ -22,6 +22,7 @@ setup(
         'console_scripts': [
             'pose_demo = landing_bringup.pose_demo:main',
             'bench_aruco = landing_bringup.bench_aruco:main',
+            'bench_dds = landing_bringup.bench_dds:main',
         ],
     },
 )

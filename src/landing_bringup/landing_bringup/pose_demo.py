@@ -18,7 +18,6 @@ import numpy as np
 import rclpy
 from ardrone_sim.render import PadRenderer
 from aruco_pose.camera import CameraModel
-from aruco_pose.frames import quaternion_xyzw
 from aruco_pose.pad import PadError, load_pad
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from rclpy.qos import qos_profile_sensor_data
