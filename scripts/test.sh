@@ -16,7 +16,7 @@ colcon --log-base "$ws/log" test --base-paths "$ws/src" --build-base "$ws/build"
   --metas "$ws/colcon.meta" --return-code-on-test-failure --event-handlers console_direct+ || status=1
 python -m pytest -p no:cacheprovider -q "$ws/test" --junitxml="$results/system_tests.xml" "$@" || status=1
 
-summary=$(colcon test-result --test-result-base "$ws/build" --all | tail -n 1)
+summary=$(colcon test-result --test-result-base "$ws/build" --all | tail -n 1 || true)
 echo "$summary"
 read -r tests errors failures skipped < <(echo "$summary" | sed -E 's/[^0-9]+/ /g')
 passed=$((tests - errors - failures - skipped))
