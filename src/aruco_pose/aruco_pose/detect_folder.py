@@ -19,12 +19,14 @@ IMAGE_SUFFIXES = {'.png', '.jpg', '.jpeg', '.bmp', '.tif', '.tiff', '.pgm', '.pp
 
 def _camera_model(path: str) -> CameraModel:
     """A camera_calibration_parsers YAML, or an OpenCV FileStorage file with camera_matrix and distortion_coefficients."""
+    if '!!opencv-matrix' not in Path(path).read_text(errors='replace'):
+        return CameraModel.from_yaml(path)
     fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
-    K = fs.getNode('camera_matrix').mat() if fs.isOpened() else None
-    if K is not None and K.shape == (3, 3):
-        D = fs.getNode('distortion_coefficients').mat()
-        return CameraModel.from_fields(Path(path).stem, 1, 1, K.reshape(-1), np.zeros(5) if D is None else D)
-    return CameraModel.from_yaml(path)
+    K, D = fs.getNode('camera_matrix').mat(), fs.getNode('distortion_coefficients').mat()
+    if K is None or K.shape != (3, 3):
+        raise ValueError(f'{path}: no 3x3 camera_matrix')
+    # This format carries no image size; the estimator does not need one (only the node checks it).
+    return CameraModel.from_fields(Path(path).stem, 1, 1, K.reshape(-1), np.zeros(5) if D is None else D)
 
 
 def main(argv: list[str] | None = None) -> int:

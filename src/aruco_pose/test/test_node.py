@@ -75,8 +75,9 @@ def test_poses_come_out_with_the_image_stamp_frame_and_value(graph, config_dir):
     pad = load_pad(config_dir / 'pads' / 'paper_130mm.yaml')
     image, T_pad_base, q = drone_frame(PadRenderer(cam, pad, supersample=3), (0.05, -0.04, 0.8),
                                        (0.02, -0.03, 0.7), 'bottom')
-    poses, covs = [], []
+    poses, covs, debug = [], [], []
     peer.create_subscription(PoseStamped, 'aruco_pose/pose', poses.append, 10)
+    peer.create_subscription(Image, 'aruco_pose/debug_image', debug.append, 1)
     peer.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', covs.append, 10)
     images = peer.create_publisher(Image, 'ardrone/image_raw', qos_profile_sensor_data)
     infos = peer.create_publisher(CameraInfo, 'ardrone/camera_info', qos_profile_sensor_data)
@@ -105,6 +106,8 @@ def test_poses_come_out_with_the_image_stamp_frame_and_value(graph, config_dir):
     assert abs(abs(np.dot(q_out, q)) - 1.0) < 1e-3
     covariance = np.array(cov.pose.covariance).reshape(6, 6)
     assert np.allclose(covariance, covariance.T) and np.all(np.linalg.eigvalsh(covariance) > 0)
+    assert _wait(lambda: debug)  # someone subscribes, so the drawn image comes out
+    assert debug[0].encoding == 'bgr8' and (debug[0].width, debug[0].height) == (cam.width, cam.height)
 
 
 def test_bad_images_are_dropped_and_counted_and_the_node_keeps_running(graph, config_dir):
