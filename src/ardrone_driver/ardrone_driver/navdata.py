@@ -1,0 +1,164 @@
+"""Navdata packets of the AR.Drone 2.0 (UDP 5554): header, state bits, options walked by their size, checksum.
+
+Every option of the protocol reference is decoded into named fields; options of other tags are kept as raw bytes
+under their tag number, so newer firmware (tags 28, 29) and shorter structs of older firmware never break a packet.
+A packet that cannot be trusted (bad header, option past the end, size under 4, checksum mismatch, no checksum)
+raises NavdataError saying why.
+"""
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+
+HEADER = 0x55667788
+CHECKSUM_TAG = 0xFFFF
+
+STATE_BITS = {
+    0: 'fly', 1: 'video', 2: 'vision', 3: 'control_algo', 4: 'altitude_control', 5: 'user_feedback_start',
+    6: 'command_ack', 7: 'camera', 8: 'travelling', 9: 'usb', 10: 'navdata_demo', 11: 'navdata_bootstrap',
+    12: 'motors_problem', 13: 'com_lost', 14: 'software_fault', 15: 'vbat_low', 16: 'user_emergency_landing',
+    17: 'timer_elapsed', 18: 'magneto_needs_calibration', 19: 'angles_out_of_range', 20: 'wind', 21: 'ultrasound_deaf',
+    22: 'cutout', 23: 'pic_version', 24: 'atcodec_thread_on', 25: 'navdata_thread_on', 26: 'video_thread_on',
+    27: 'acq_thread_on', 28: 'ctrl_watchdog', 29: 'adc_watchdog', 30: 'com_watchdog', 31: 'emergency',
+}
+
+CTRL_STATES = {0: 'default', 1: 'init', 2: 'landed', 3: 'flying', 4: 'hovering', 5: 'test', 6: 'taking_off',
+               7: 'goto_fix', 8: 'landing', 9: 'looping'}
+
+
+class NavdataError(ValueError):
+    """A datagram that is not a usable navdata packet; the message says why."""
+
+
+# tag: (name, field names (a name ending in [n] takes n values), struct format of the payload)
+OPTIONS = {
+    0: ('demo', 'ctrl_state vbat_flying_percentage theta phi psi altitude vx vy vz num_frames '
+                'detection_camera_rot[9] detection_camera_trans[3] detection_tag_index detection_camera_type '
+                'drone_camera_rot[9] drone_camera_trans[3]', 'IIfffifffI9f3fII9f3f'),
+    1: ('time', 'time', 'I'),
+    2: ('raw_measures', 'raw_accs[3] raw_gyros[3] raw_gyros_110[2] vbat_raw us_debut_echo us_fin_echo '
+                        'us_association_echo us_distance_echo us_courbe_temps us_courbe_valeur us_courbe_ref '
+                        'flag_echo_ini nb_echo sum_echo alt_temp_raw gradient', '3H3h2hI9HIih'),
+    3: ('phys_measures', 'accs_temp gyro_temp phys_accs[3] phys_gyros[3] alim3v3 vref_epson vref_idg', 'fH3f3fIII'),
+    10: ('altitude', 'altitude_vision altitude_vz altitude_ref altitude_raw obs_acc_z obs_alt obs_x[3] obs_state '
+                     'est_vb[2] est_state', 'ifiiff3fI2fI'),
+    16: ('vision_detect', 'nb_detected type[4] xc[4] yc[4] width[4] height[4] dist[4] orientation_angle[4] '
+                          'rotation[36] translation[12] camera_source[4]', 'I24I4f36f12f4I'),
+    21: ('pressure_raw', 'up ut temperature_meas pression_meas', 'ihii'),
+    22: ('magneto', 'mx my mz magneto_raw[3] magneto_rectified[3] magneto_offset[3] heading_unwrapped '
+                    'heading_gyro_unwrapped heading_fusion_unwrapped magneto_calibration_ok magneto_state '
+                    'magneto_radius error_mean error_var', '3h12fBI3f'),
+    26: ('wifi', 'link_quality', 'I'),
+}
+_STRUCTS = {tag: (name, names.split(), struct.Struct('<' + fmt)) for tag, (name, names, fmt) in OPTIONS.items()}
+_HEADER = struct.Struct('<IIII')
+_OPTION = struct.Struct('<HH')
+
+
+@dataclass
+class Navdata:
+    """One decoded packet: state word and bits, sequence, vision flag, options by name (unknown ones by tag)."""
+
+    state: int
+    sequence: int
+    vision_defined: int
+    options: dict = field(default_factory=dict)
+    checksum: int = 0
+
+    def bit(self, name: str) -> bool:
+        number = next(k for k, v in STATE_BITS.items() if v == name)
+        return bool(self.state >> number & 1)
+
+    @property
+    def flags(self) -> dict[str, bool]:
+        return {name: bool(self.state >> bit & 1) for bit, name in STATE_BITS.items()}
+
+    @property
+    def ctrl_state(self) -> str | None:
+        """The control state's name (landed, flying, ...) from the demo option's major state, if present."""
+        demo = self.options.get('demo')
+        return None if demo is None else CTRL_STATES.get(demo['ctrl_state'] >> 16, 'unknown')
+
+
+def _unpack(names: list[str], values: tuple) -> dict:
+    out, i = {}, 0
+    for name in names:
+        if name.endswith(']'):
+            base, count = name[:-1].split('[')
+            out[base] = list(values[i:i + int(count)])
+            i += int(count)
+        else:
+            out[name] = values[i]
+            i += 1
+    return out
+
+
+def checksum(data: bytes) -> int:
+    """The navdata checksum: the sum of the bytes, mod 2^32."""
+    return sum(data) & 0xFFFFFFFF
+
+
+def decode(data: bytes) -> Navdata:
+    """Decode one navdata datagram; raises NavdataError for anything that cannot be trusted."""
+    if len(data) < _HEADER.size + 8:
+        raise NavdataError(f'{len(data)} bytes is shorter than a header and a checksum option')
+    header, state, sequence, vision = _HEADER.unpack_from(data)
+    if header != HEADER:
+        raise NavdataError(f'header 0x{header:08x} is not 0x{HEADER:08x}')
+    packet = Navdata(state, sequence, vision)
+    offset = _HEADER.size
+    while offset < len(data):
+        if offset + _OPTION.size > len(data):
+            raise NavdataError(f'option header at byte {offset} runs past the end ({len(data)} bytes)')
+        tag, size = _OPTION.unpack_from(data, offset)
+        if size < _OPTION.size:
+            raise NavdataError(f'option {tag} at byte {offset} has size {size} < 4')
+        if offset + size > len(data):
+            raise NavdataError(f'option {tag} at byte {offset} claims {size} bytes, only {len(data) - offset} left')
+        payload = data[offset + _OPTION.size:offset + size]
+        if tag == CHECKSUM_TAG:
+            if size != 8:
+                raise NavdataError(f'checksum option has size {size}, not 8')
+            stored = struct.unpack_from('<I', payload)[0]
+            computed = checksum(data[:offset])
+            if stored != computed:
+                raise NavdataError(f'checksum mismatch: computed {computed}, stored {stored}')
+            if offset + size != len(data):
+                raise NavdataError(f'{len(data) - offset - size} bytes after the checksum option')
+            packet.checksum = stored
+            return packet
+        packet.options.update(_option(tag, payload))
+        offset += size
+    raise NavdataError('no checksum option')
+
+
+def _option(tag: int, payload: bytes) -> dict:
+    known = _STRUCTS.get(tag)
+    if known is None or len(payload) < known[2].size:
+        return {tag: bytes(payload)}  # unknown tag, or an older firmware's shorter struct
+    name, names, layout = known
+    return {name: _unpack(names, layout.unpack_from(payload))}
+
+
+def time_ms(raw: int) -> float:
+    """The TIME option (top 11 bits seconds, low 21 bits microseconds) in milliseconds."""
+    return (raw >> 21) * 1000.0 + (raw & 0x1FFFFF) / 1000.0
+
+
+class Sequencer:
+    """The drone's sequence rule: accept a packet only if its sequence is above the last accepted one, except when the
+    com watchdog bit says the drone restarted its count (then the expected sequence resets; AT*COMWDG is due)."""
+
+    def __init__(self):
+        self.last: int | None = None
+        self.out_of_order = 0
+
+    def accept(self, packet: Navdata) -> bool:
+        if packet.state >> 30 & 1 or self.last is None or packet.sequence > self.last:
+            self.last = packet.sequence
+            return True
+        self.out_of_order += 1
+        return False
+
+    def reset(self) -> None:
+        self.last = None
