@@ -3,9 +3,10 @@
 <package format="3">
   <name>ardrone_sim</name>
   <version>0.1.0</version>
-  <description>Simulated AR.Drone 2.0: camera rendering of a landing pad with exact ground truth (physics and the drone's side of the wire protocol come later).</description>
+  <description>Simulated AR.Drone 2.0: camera rendering with exact ground truth, a motion model, and the drone side of the wire protocol.</description>
   <maintainer email="dev@example.com">landing team</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>ardrone_driver</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

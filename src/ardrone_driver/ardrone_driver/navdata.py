@@ -140,6 +140,29 @@ def _option(tag: int, payload: bytes) -> dict:
     return {name: _unpack(names, layout.unpack_from(payload))}
 
 
+def encode(state: int, sequence: int, vision_defined: int, options: dict) -> bytes:
+    """A navdata datagram with the given named options (fields missing from an option are zero) and its checksum:
+    what the drone sends, for the emulator and for tests."""
+    body = bytearray(_HEADER.pack(HEADER, state, sequence, vision_defined))
+    for tag, (name, names, layout) in _STRUCTS.items():
+        if name in options:
+            payload = layout.pack(*_flatten(names, options[name]))
+            body += _OPTION.pack(tag, _OPTION.size + len(payload)) + payload
+    body += _OPTION.pack(CHECKSUM_TAG, 8) + struct.pack('<I', checksum(body))
+    return bytes(body)
+
+
+def _flatten(names: list[str], values: dict) -> list:
+    out = []
+    for name in names:
+        if name.endswith(']'):
+            base, count = name[:-1].split('[')
+            out += list(values.get(base, [0] * int(count)))
+        else:
+            out.append(values.get(name, 0))
+    return out
+
+
 def time_ms(raw: int) -> float:
     """The TIME option (top 11 bits seconds, low 21 bits microseconds) in milliseconds."""
     return (raw >> 21) * 1000.0 + (raw & 0x1FFFFF) / 1000.0

@@ -45,6 +45,15 @@ def parse_header(data: bytes, offset: int = 0) -> dict:
     return {name: value for name, value in zip(_FIELDS, values) if not name.startswith('reserved')}
 
 
+def pack_frame(payload: bytes, frame_number: int, timestamp_ms: int, idr: bool, width: int, height: int,
+               encoded_height: int | None = None, stream_id: int = 0, codec: int = CODEC_H264) -> bytes:
+    """A PaVE header (64 bytes) and the access unit after it: how the drone frames each H.264 frame."""
+    header = _HEADER.pack(SIGNATURE, 2, codec, _HEADER.size, len(payload), width, encoded_height or height, width,
+                          height, frame_number & 0xFFFFFFFF, timestamp_ms & 0xFFFFFFFF, 1, 0, 1 if idr else 3, 0, 0,
+                          0, stream_id, 1, 0, 0, 0, b'\0\0', len(payload), bytes(12))
+    return header + payload
+
+
 class PaveFramer:
     """Reassembles PaVE frames from a byte stream; counts the bytes skipped to resynchronise."""
 

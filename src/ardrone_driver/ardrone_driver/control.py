@@ -1,0 +1,124 @@
+"""What the driver sends in each 30 ms tick: always PCMD, REF once the drone's state is known, and the one-shot and
+configuration commands that are due. Pure logic, driven by the clock and the navdata it is given; no sockets.
+
+Safety rules: a command older than the timeout becomes hover (PCMD flag 0). REF follows what was asked (take off,
+land); on start, and again when navdata comes back after a gap, REF waits for the drone's own state and adopts it, so
+neither a landing nor a take-off is ever sent that nobody asked for. Emergency is toggled only on request, by sending
+bit 8 until the drone's emergency bit flips (or a second passes).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .at_commands import CommandSequencer, ConfigQueue
+from .conversions import HOVER, Pcmd
+from .navdata import Navdata
+
+FLY_BIT = 1 << 0
+BOOTSTRAP_BIT = 1 << 11
+COM_WATCHDOG_BIT = 1 << 30
+EMERGENCY_BIT = 1 << 31
+
+
+@dataclass
+class LinkStatus:
+    connected: bool = False
+    gaps: int = 0
+    last_navdata: float | None = None
+
+
+class Controller:
+    """Per-tick AT command logic of the driver."""
+
+    def __init__(self, config_ids: tuple[str, str, str] | None, command_timeout: float = 0.5,
+                 navdata_timeout: float = 1.0, emergency_timeout: float = 1.0,
+                 initial_configs: list[tuple[str, object]] = ()):
+        self.sequencer = CommandSequencer()
+        self.configs = ConfigQueue(config_ids)
+        self.initial_configs = list(initial_configs)
+        self.command_timeout = command_timeout
+        self.navdata_timeout = navdata_timeout
+        self.emergency_timeout = emergency_timeout
+        self.link = LinkStatus()
+        self.state: int | None = None
+        self.flying_wanted: bool | None = None
+        self._asked_during_gap = False
+        self._pcmd = HOVER
+        self._pcmd_time = -1e9
+        self._once: list[str] = []
+        self._emergency_from: tuple[bool, float] | None = None
+        self.timeouts = 0
+
+    # Inputs -------------------------------------------------------------------------------------------------------
+
+    def on_navdata(self, packet: Navdata, now: float) -> None:
+        """A navdata packet that passed the decoder and the sequence rule."""
+        if not self.link.connected:
+            self.link.connected = True
+            if not self._asked_during_gap:
+                self.flying_wanted = bool(packet.state & FLY_BIT)  # adopt the drone's own state
+        self._asked_during_gap = False
+        self.link.last_navdata = now
+        self.state = packet.state
+        if packet.state & COM_WATCHDOG_BIT:
+            self._once.append('COMWDG')
+        if packet.state & BOOTSTRAP_BIT and not self.configs.busy:
+            for key, value in self.initial_configs:  # a drone that (re)started: configure it again
+                self.configs.put(key, value)
+
+    def set_command(self, pcmd: Pcmd, now: float) -> None:
+        self._pcmd, self._pcmd_time = pcmd, now
+
+    def takeoff(self) -> None:
+        self.flying_wanted = True
+        self._asked_during_gap = not self.link.connected
+
+    def land(self) -> None:
+        self.flying_wanted = False
+        self._asked_during_gap = not self.link.connected
+
+    def emergency(self, now: float) -> None:
+        """Toggle the drone's emergency state (cut motors, or leave emergency)."""
+        self._emergency_from = (bool((self.state or 0) & EMERGENCY_BIT), now)
+
+    def flat_trim(self) -> None:
+        self._once.append('FTRIM')
+
+    # Output -------------------------------------------------------------------------------------------------------
+
+    def current_pcmd(self, now: float) -> Pcmd:
+        if now - self._pcmd_time > self.command_timeout:
+            return HOVER
+        return self._pcmd
+
+    def tick(self, now: float) -> list[str]:
+        """The commands of this tick, in sending order."""
+        self._check_link(now)
+        s = self.sequencer
+        out = [s.comwdg() if name == 'COMWDG' else s.ftrim() for name in dict.fromkeys(self._once)]
+        self._once.clear()
+        if self.flying_wanted is not None:
+            out.append(s.ref(self.flying_wanted, emergency=self._emergency_due(now)))
+        pcmd = self.current_pcmd(now)
+        if pcmd is HOVER and self._pcmd is not HOVER and now - self._pcmd_time > self.command_timeout:
+            self.timeouts += 1
+            self._pcmd = HOVER
+        out.append(s.pcmd(pcmd.roll, pcmd.pitch, pcmd.gaz, pcmd.yaw, pcmd.hover))
+        if self.link.connected:
+            out += self.configs.step(s, self.state)
+        return out
+
+    def _emergency_due(self, now: float) -> bool:
+        if self._emergency_from is None:
+            return False
+        was, since = self._emergency_from
+        if bool((self.state or 0) & EMERGENCY_BIT) != was or now - since > self.emergency_timeout:
+            self._emergency_from = None
+            return False
+        return True
+
+    def _check_link(self, now: float) -> None:
+        last = self.link.last_navdata
+        if self.link.connected and (last is None or now - last > self.navdata_timeout):
+            self.link.connected = False
+            self.link.gaps += 1

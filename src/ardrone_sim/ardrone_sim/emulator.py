@@ -1,0 +1,310 @@
+"""The drone's side of the AR.Drone 2.0 wire protocol, on real sockets, for the driver to talk to without a drone.
+
+- AT commands on UDP (at_port): the sequence rule (a command whose number is not above the last is ignored; 1
+  restarts), REF (take off, land, emergency toggle), PCMD into the motion model, FTRIM, COMWDG, CONFIG with the ACK
+  bit and multiconfig sessions, CTRL 5; the 2 s command watchdog (no command: hover, COM_WATCHDOG bit).
+- Navdata on UDP (navdata_port): after the wake-up packet, bootstrap packets until general:navdata_demo is set,
+  then demo (15 Hz) or full (200 Hz) packets with a correct checksum, to the address the wake-up came from.
+- Video on TCP (video_port): PaVE + H.264 (libx264 through PyAV) from a frame source, delayed by the configured
+  latency, with the drone's capture timestamp in each header; `video:video_channel` picks the camera.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import socket
+import struct
+import threading
+import time
+from collections import Counter, deque
+from dataclasses import dataclass
+from typing import Callable
+
+import av
+import numpy as np
+from ardrone_driver.navdata import encode
+from ardrone_driver.video import pack_frame
+
+from .motion import Limits, MotionModel
+
+FLY, VIDEO, CONTROL, COMMAND_ACK, NAVDATA_DEMO, BOOTSTRAP = 1 << 0, 1 << 1, 1 << 3, 1 << 6, 1 << 10, 1 << 11
+COM_WATCHDOG, EMERGENCY = 1 << 30, 1 << 31
+REF_TAKEOFF, REF_EMERGENCY = 1 << 9, 1 << 8
+CTRL_STATES = {'landed': 2, 'flying': 3, 'hovering': 4, 'taking_off': 6, 'landing': 8, 'emergency': 0}
+SESSION_KEYS = ('video:', 'general:navdata_options', 'control:', 'custom:')
+
+
+def _int_float(text: str) -> float:
+    return struct.unpack('<f', struct.pack('<i', int(text)))[0]
+
+
+@dataclass
+class EmulatorConfig:
+    host: str = '127.0.0.1'
+    at_port: int = 5556
+    navdata_port: int = 5554
+    video_port: int = 5555
+    video_fps: float = 15.0
+    video_latency: float = 0.1
+    physics_rate: float = 200.0
+    start: tuple = (0.0, 0.0, 0.0)
+    start_yaw: float = 0.0
+    battery: float = 0.9
+
+
+class DroneEmulator:
+    """Runs the AT, navdata, physics and video threads; frame_source(channel, state) -> RGB image or None, where
+    state is a copy of the motion model's DroneState at capture time."""
+
+    def __init__(self, config: EmulatorConfig = EmulatorConfig(),
+                 frame_source: Callable[[int, object], np.ndarray | None] | None = None):
+        self.config = config
+        self.model = MotionModel(Limits(), start=config.start, yaw=config.start_yaw)
+        self.frame_source = frame_source
+        self.lock = threading.Lock()
+        self.stats: Counter = Counter()
+        self.settings: dict[str, str] = {'general:navdata_demo': 'TRUE', 'video:video_channel': '0',
+                                         'video:video_codec': '129', 'general:navdata_options': '65537'}
+        self.received: deque[str] = deque(maxlen=2000)  # every accepted command, for tests
+        self.state_bits = BOOTSTRAP
+        self.configured = False
+        self.last_sequence = 0
+        self.last_command_time = time.monotonic()
+        self.takeoff_bit = False
+        self.pcmd: tuple | None = None
+        self.navdata_client: tuple | None = None
+        self.sequence = 0
+        self._emergency_edge = False
+        self._stop = threading.Event()
+        self._at = self._udp(config.at_port)
+        self._nav = self._udp(config.navdata_port)
+        self._video = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self._video.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self._video.bind((config.host, config.video_port))
+        self._video.listen(1)
+        self._video.settimeout(0.2)
+        self.ports = (self._at.getsockname()[1], self._nav.getsockname()[1], self._video.getsockname()[1])
+        self._threads = [threading.Thread(target=f, daemon=True, name=f'emulator-{f.__name__}')
+                         for f in (self._at_loop, self._navdata_loop, self._physics_loop, self._video_loop)]
+
+    def _udp(self, port: int) -> socket.socket:
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        s.bind((self.config.host, port))
+        s.settimeout(0.1)
+        return s
+
+    def start(self) -> DroneEmulator:
+        for thread in self._threads:
+            thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        for thread in self._threads:
+            thread.join(timeout=3.0)
+        for s in (self._at, self._nav, self._video):
+            s.close()
+
+    # AT commands --------------------------------------------------------------------------------------------------
+
+    def _at_loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                data, _ = self._at.recvfrom(4096)
+            except (socket.timeout, OSError):
+                continue
+            self.stats['at_datagrams'] += 1
+            session_ok = False
+            for text in data.decode('ascii', errors='replace').split('\r'):
+                if text:
+                    session_ok = self._command(text, session_ok)
+
+    def _command(self, text: str, session_ok: bool) -> bool:
+        """Apply one AT command; returns whether a CONFIG_IDS opened a session for the CONFIG after it."""
+        if not text.startswith('AT*') or '=' not in text:
+            self.stats['at_malformed'] += 1
+            return session_ok
+        name, _, rest = text[3:].partition('=')
+        args = rest.split(',')
+        try:
+            seq = int(args[0])
+        except ValueError:
+            self.stats['at_malformed'] += 1
+            return session_ok
+        with self.lock:
+            if seq == 1:
+                self.last_sequence = 0
+            if seq <= self.last_sequence:
+                self.stats['at_out_of_sequence'] += 1
+                return session_ok
+            self.last_sequence = seq
+            self.last_command_time = time.monotonic()
+            self.received.append(text)
+            self.stats['at_' + name] += 1
+            return self._apply(name, args[1:], session_ok)
+
+    def _apply(self, name: str, args: list[str], session_ok: bool) -> bool:
+        if name == 'REF':
+            bits = int(args[0])
+            self.takeoff_bit = bool(bits & REF_TAKEOFF)
+            if bits & REF_EMERGENCY and not self._emergency_edge:
+                if self.model.state.mode == 'emergency':
+                    self.model.reset_emergency()
+                else:
+                    self.model.emergency()
+            self._emergency_edge = bool(bits & REF_EMERGENCY)
+        elif name in ('PCMD', 'PCMD_MAG'):
+            flag = int(args[0])
+            self.pcmd = (flag, *(_int_float(a) for a in args[1:5])) if flag & 1 else None
+        elif name == 'COMWDG':
+            self.state_bits &= ~COM_WATCHDOG
+        elif name == 'CTRL' and args and args[0] == '5':
+            self.state_bits &= ~COMMAND_ACK
+        elif name == 'CONFIG_IDS':
+            return all(a.strip('"') for a in args[:3]) and args[0].strip('"') != '00000000'
+        elif name == 'CONFIG' and len(args) >= 2:
+            key, value = args[0].strip('"'), ','.join(args[1:]).strip('"')
+            if key.startswith(SESSION_KEYS) and not session_ok:
+                self.stats['config_without_session'] += 1
+            else:
+                self._configure(key, value)
+            self.state_bits |= COMMAND_ACK
+        return False
+
+    def _configure(self, key: str, value: str) -> None:
+        self.settings[key] = value
+        if key == 'general:navdata_demo':
+            self.configured = True
+            self.state_bits &= ~BOOTSTRAP
+        limits = self.model.limits
+        if key == 'control:euler_angle_max':
+            limits.euler_angle_max = float(value)
+        elif key == 'control:control_vz_max':
+            limits.control_vz_max = float(value) / 1000.0
+        elif key == 'control:control_yaw':
+            limits.control_yaw = float(value)
+        elif key == 'control:altitude_max':
+            limits.altitude_max = float(value) / 1000.0
+
+    # Physics and navdata ------------------------------------------------------------------------------------------
+
+    def _physics_loop(self) -> None:
+        dt = 1.0 / self.config.physics_rate
+        next_step = time.monotonic()
+        while not self._stop.is_set():
+            with self.lock:
+                silent = time.monotonic() - self.last_command_time > 2.0
+                if silent:
+                    self.state_bits |= COM_WATCHDOG
+                self.model.step(dt, self.takeoff_bit or (silent and self.model.state.mode != 'landed'),
+                                None if silent else self.pcmd)
+            next_step += dt
+            self._stop.wait(max(0.0, next_step - time.monotonic()))
+
+    def _navdata_loop(self) -> None:
+        next_send = time.monotonic()
+        while not self._stop.is_set():
+            self._nav.settimeout(max(0.0005, min(0.1, next_send - time.monotonic())))
+            try:
+                data, address = self._nav.recvfrom(64)
+                if data[:1] in (b'\x01', b'\x02'):
+                    self.navdata_client = address
+                    self.stats['navdata_wake_ups'] += 1
+            except (socket.timeout, OSError):
+                pass
+            now = time.monotonic()
+            if self.navdata_client is None or now < next_send:
+                continue
+            full = self.configured and self.settings.get('general:navdata_demo') == 'FALSE'
+            next_send = max(next_send + (1 / 200.0 if full else 1 / 15.0), now - 0.05)
+            try:
+                self._nav.sendto(self.packet(full), self.navdata_client)
+                self.stats['navdata_sent'] += 1
+            except OSError:
+                self.stats['navdata_send_errors'] += 1
+
+    def packet(self, full: bool) -> bytes:
+        """The next navdata datagram: bootstrap until configured, else demo or full options."""
+        with self.lock:
+            self.sequence += 1
+            s = self.model.state
+            state = self.state_bits | (FLY if s.mode in ('flying', 'hovering', 'taking_off', 'landing') else 0)
+            state |= EMERGENCY if s.mode == 'emergency' else 0
+            if not self.configured:
+                return encode(state | BOOTSTRAP, self.sequence, 0, {})
+            state |= 0 if full else NAVDATA_DEMO
+            v = self.model.body_velocity() * 1000.0
+            demo = {'ctrl_state': CTRL_STATES[s.mode] << 16, 'vbat_flying_percentage': int(100 * self.config.battery),
+                    'theta': math.degrees(s.theta) * 1000, 'phi': math.degrees(s.phi) * 1000,
+                    'psi': math.degrees(s.psi) * 1000, 'altitude': int(s.position[2] * 1000), 'vx': v[0], 'vy': v[1],
+                    'vz': v[2]}
+            options = {'demo': demo}
+            if full:
+                options.update(self._full_options(s))
+            return encode(state, self.sequence, 1, options)
+
+    def _full_options(self, s) -> dict:
+        now = time.monotonic()
+        # Specific force in the drone's body axes (x forward, y right, z down), in mg: gravity tilted by the attitude.
+        g = 1000.0
+        accs = [g * math.sin(s.theta), -g * math.sin(s.phi) * math.cos(s.theta),
+                -g * math.cos(s.phi) * math.cos(s.theta)]
+        seconds = int(now) & 0x7FF
+        return {
+            'time': {'time': seconds << 21 | int((now % 1) * 1e6) & 0x1FFFFF},
+            'raw_measures': {'vbat_raw': int(11000 + 1600 * self.config.battery)},
+            'phys_measures': {'phys_accs': accs, 'phys_gyros': [0.0, 0.0, -math.degrees(s.yaw_rate)]},
+            'altitude': {'altitude_vision': int(s.position[2] * 1000), 'altitude_raw': int(s.position[2] * 1000),
+                         'altitude_vz': -s.velocity[2] * 1000},
+            'pressure_raw': {'pression_meas': 101325},
+            'wifi': {'link_quality': 1},
+        }
+
+    # Video --------------------------------------------------------------------------------------------------------
+
+    def _video_loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                conn, _ = self._video.accept()
+            except (socket.timeout, OSError):
+                continue
+            self.stats['video_clients'] += 1
+            with conn:
+                self._serve_video(conn)
+
+    def _serve_video(self, conn: socket.socket) -> None:
+        encoder, channel, number = None, None, 0
+        pending: deque[tuple[float, bytes]] = deque()
+        period = 1.0 / self.config.video_fps
+        next_frame = time.monotonic()
+        while not self._stop.is_set():
+            now = time.monotonic()
+            if now >= next_frame and self.frame_source is not None:
+                next_frame += period
+                wanted = int(self.settings.get('video:video_channel', '0'))
+                with self.lock:
+                    state = copy.deepcopy(self.model.state)
+                image = self.frame_source(wanted, state)
+                if image is not None:
+                    if encoder is None or wanted != channel or encoder.width != image.shape[1]:
+                        encoder, channel = self._encoder(image.shape[1], image.shape[0]), wanted
+                    for packet in encoder.encode(av.VideoFrame.from_ndarray(image, format='rgb24')):
+                        number += 1
+                        pending.append((now, pack_frame(bytes(packet), number, int(now * 1000), packet.is_keyframe,
+                                                        image.shape[1], image.shape[0], stream_id=channel)))
+            while pending and time.monotonic() - pending[0][0] >= self.config.video_latency:
+                try:
+                    conn.sendall(pending.popleft()[1])
+                    self.stats['video_frames_sent'] += 1
+                except OSError:
+                    return
+            self._stop.wait(0.002)
+
+    def _encoder(self, width: int, height: int):
+        codec = av.CodecContext.create('libx264', 'w')
+        codec.width, codec.height, codec.pix_fmt = width, height, 'yuv420p'
+        codec.framerate = int(round(self.config.video_fps))
+        codec.options = {'preset': 'ultrafast', 'tune': 'zerolatency', 'g': str(int(self.config.video_fps)),
+                         'bframes': '0'}
+        return codec

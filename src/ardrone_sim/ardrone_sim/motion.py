@@ -1,0 +1,146 @@
+"""AR.Drone 2.0 flight under its own inner controller, as the protocol reference describes it (tum_ardrone's model):
+first-order tilt towards the commanded fraction of euler_angle_max, horizontal speed dv/dt = c1 (c2 sin(tilt) - v),
+vertical speed and yaw rate following their commands, and hover (PCMD flag 0) braking on the drone's own velocity.
+Drone conventions throughout (negative pitch = nose down = forward, negative roll = left); the state is kept in a
+world frame with z up (x forward and y left of the drone's starting heading).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+G = 9.80665
+
+
+@dataclass
+class Limits:
+    euler_angle_max: float = 0.21      # rad
+    control_vz_max: float = 0.7        # m/s
+    control_yaw: float = 1.75          # rad/s
+    altitude_max: float = 3.0          # m
+
+
+@dataclass
+class Dynamics:
+    tilt_tau: float = 0.12
+    c1: float = 0.58
+    vz_tau: float = 0.8
+    yaw_tau: float = 0.1
+    hover_gain: float = 0.35           # rad of tilt per m/s of speed when braking in hover
+    takeoff_height: float = 0.8
+    takeoff_speed: float = 0.7
+    landing_speed: float = 0.5
+
+
+@dataclass
+class DroneState:
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))   # world frame
+    phi: float = 0.0      # roll, rad (drone sign)
+    theta: float = 0.0    # pitch, rad (drone sign)
+    psi: float = 0.0      # yaw, rad (drone sign: positive turns right)
+    yaw_rate: float = 0.0
+    mode: str = 'landed'  # landed, taking_off, flying, hovering, landing, emergency
+
+
+class MotionModel:
+    """Steps the drone's state; commands are PCMD fractions and the REF take-off/emergency bits."""
+
+    def __init__(self, limits: Limits = Limits(), dynamics: Dynamics = Dynamics(), start=(0.0, 0.0, 0.0),
+                 yaw: float = 0.0):
+        self.limits, self.dyn = limits, dynamics
+        self.state = DroneState(position=np.array(start, float), psi=-yaw)
+        if start[2] > 0.0:
+            self.state.mode = 'hovering'
+
+    @property
+    def c2(self) -> float:
+        return G / self.dyn.c1
+
+    def step(self, dt: float, takeoff: bool, pcmd: tuple | None) -> None:
+        """Advance by dt under REF's take-off bit and the latest PCMD (flag, roll, pitch, gaz, yaw) or None (hover)."""
+        s = self.state
+        if s.mode == 'emergency':
+            self._fall(dt)
+            return
+        if s.mode == 'landed':
+            if takeoff:
+                s.mode = 'taking_off'
+            else:
+                return
+        if not takeoff and s.mode not in ('landing', 'landed'):
+            s.mode = 'landing'
+        hover = pcmd is None or pcmd[0] == 0 or s.mode in ('taking_off', 'landing')
+        roll_cmd, pitch_cmd, gaz_cmd, yaw_cmd = (0.0, 0.0, 0.0, 0.0) if hover else pcmd[1:5]
+        c, sn = math.cos(-s.psi), math.sin(-s.psi)           # body-yaw -> world (yaw in ROS sign)
+        v_forward = c * s.velocity[0] + sn * s.velocity[1]
+        v_left = -sn * s.velocity[0] + c * s.velocity[1]
+        if hover:  # brake on the drone's own velocity estimate
+            theta_target = float(np.clip(self.dyn.hover_gain * v_forward, -1, 1)) * self.limits.euler_angle_max
+            phi_target = float(np.clip(self.dyn.hover_gain * v_left, -1, 1)) * self.limits.euler_angle_max
+        else:
+            theta_target = float(np.clip(pitch_cmd, -1, 1)) * self.limits.euler_angle_max
+            phi_target = float(np.clip(roll_cmd, -1, 1)) * self.limits.euler_angle_max
+        a = dt / self.dyn.tilt_tau
+        s.theta += min(a, 1.0) * (theta_target - s.theta)
+        s.phi += min(a, 1.0) * (phi_target - s.phi)
+        acc_forward = self.dyn.c1 * (self.c2 * math.sin(-s.theta) - v_forward)
+        acc_left = self.dyn.c1 * (self.c2 * math.sin(-s.phi) - v_left)
+        s.velocity[0] += dt * (c * acc_forward - sn * acc_left)
+        s.velocity[1] += dt * (sn * acc_forward + c * acc_left)
+        vz_target = self._vertical_target(gaz_cmd)
+        s.velocity[2] += min(dt / self.dyn.vz_tau, 1.0) * (vz_target - s.velocity[2])
+        s.yaw_rate += min(dt / self.dyn.yaw_tau, 1.0) * (float(np.clip(yaw_cmd, -1, 1)) * self.limits.control_yaw
+                                                         - s.yaw_rate)
+        s.psi = (s.psi + dt * s.yaw_rate + math.pi) % (2 * math.pi) - math.pi
+        s.position += dt * s.velocity
+        if s.position[2] >= self.limits.altitude_max:
+            s.position[2] = self.limits.altitude_max
+            s.velocity[2] = min(s.velocity[2], 0.0)
+        if s.mode == 'taking_off' and s.position[2] >= self.dyn.takeoff_height:
+            s.mode = 'hovering'
+        elif s.mode in ('flying', 'hovering'):
+            s.mode = 'hovering' if hover else 'flying'
+        if s.position[2] <= 0.0 and s.mode != 'taking_off':
+            self._touch_down()
+
+    def _vertical_target(self, gaz: float) -> float:
+        mode = self.state.mode
+        if mode == 'taking_off':
+            return self.dyn.takeoff_speed
+        if mode == 'landing':
+            return -self.dyn.landing_speed
+        return float(np.clip(gaz, -1, 1)) * self.limits.control_vz_max
+
+    def _touch_down(self) -> None:
+        s = self.state
+        s.position[2] = 0.0
+        s.velocity[:] = 0.0
+        s.phi = s.theta = s.yaw_rate = 0.0
+        s.mode = 'landed'
+
+    def _fall(self, dt: float) -> None:
+        s = self.state
+        if s.position[2] > 0.0:
+            s.velocity[2] -= G * dt
+            s.position += dt * s.velocity
+        if s.position[2] <= 0.0:
+            s.position[2] = 0.0
+            s.velocity[:] = 0.0
+
+    def emergency(self) -> None:
+        self.state.mode = 'emergency'
+
+    def reset_emergency(self) -> None:
+        if self.state.mode == 'emergency' and self.state.position[2] <= 0.0:
+            self.state.mode = 'landed'
+
+    def body_velocity(self) -> np.ndarray:
+        """Velocity in the drone's yaw frame, drone convention (vx forward, vy right, vz down)... as navdata sends it."""
+        s = self.state
+        c, sn = math.cos(-s.psi), math.sin(-s.psi)
+        forward = c * s.velocity[0] + sn * s.velocity[1]
+        left = -sn * s.velocity[0] + c * s.velocity[1]
+        return np.array([forward, -left, -s.velocity[2]])
