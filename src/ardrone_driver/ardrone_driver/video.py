@@ -7,6 +7,7 @@ an RGB numpy array cropped to the display size, keeping the drone's timestamp of
 from __future__ import annotations
 
 import struct
+from collections import deque
 from dataclasses import dataclass
 
 import av
@@ -144,3 +145,19 @@ class VideoDecoder:
                                     frame.header['timestamp'], frame.header['stream_id']))
         self.decoded += len(out)
         return out
+
+
+class CaptureClock:
+    """Maps the drone's frame timestamps (ms, its own clock) to the host's clock (ns): the smallest delay seen over a
+    window is taken as the video pipeline's minimum latency `min_latency`, so capture = drone time + offset."""
+
+    def __init__(self, min_latency: float = 0.075, window: int = 300):
+        self.min_latency_ns = int(min_latency * 1e9)
+        self._offsets: deque[int] = deque(maxlen=window)
+
+    def capture_ns(self, drone_ms: int, received_ns: int) -> int:
+        self._offsets.append(received_ns - drone_ms * 1_000_000)
+        return drone_ms * 1_000_000 + min(self._offsets) - self.min_latency_ns
+
+    def reset(self) -> None:
+        self._offsets.clear()

@@ -1,0 +1,328 @@
+"""ROS 2 node of the AR.Drone 2.0 driver: maps DroneLink's navdata and video onto ardrone_autonomy's topics, and
+cmd_vel, takeoff, land, reset and the camera and flat-trim services onto the Controller. The sockets live in
+DroneLink's threads; the executor only handles messages and a 5 Hz state timer."""
+from __future__ import annotations
+
+import os
+import time
+
+import rclpy
+import yaml
+from ament_index_python.packages import get_package_share_directory
+from geometry_msgs.msg import Twist, TwistStamped
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from rclpy.time import Time
+from sensor_msgs.msg import BatteryState, CameraInfo, Image, Imu, Range
+from std_msgs.msg import Empty, String
+from std_srvs.srv import SetBool, Trigger
+
+from . import conversions
+from .at_commands import session_ids
+from .control import Controller
+from .conversions import HOVER, pcmd_from_twist
+from .link import DroneLink
+from .navdata import Navdata
+from .video import CaptureClock, DecodedFrame
+
+CODECS = {'360p': 0x81, '720p': 0x83}
+ALL_OPTIONS = (1 << 28) - 1
+
+
+class ParameterError(ValueError):
+    """A parameter the driver cannot start with; the message names it."""
+
+
+def _scale_centre(c: float, scale: float) -> float:
+    return (c + 0.5) * scale - 0.5  # pixel centres sit at integer coordinates
+
+
+def camera_info_from_yaml(path: str, frame_id: str, scale: float = 1.0) -> CameraInfo:
+    """A CameraInfo from a camera_calibration_parsers YAML, scaled for another stream resolution (2 for 720p)."""
+    with open(path) as f:
+        data = yaml.safe_load(f)
+    k = [float(v) for v in data['camera_matrix']['data']]
+    p = [float(v) for v in data['projection_matrix']['data']]
+    k[0], k[1], k[4] = k[0] * scale, k[1] * scale, k[4] * scale
+    k[2], k[5] = _scale_centre(k[2], scale), _scale_centre(k[5], scale)
+    p[0], p[1], p[3], p[5], p[7] = (v * scale for v in (p[0], p[1], p[3], p[5], p[7]))
+    p[2], p[6] = _scale_centre(p[2], scale), _scale_centre(p[6], scale)
+    msg = CameraInfo(width=round(data['image_width'] * scale), height=round(data['image_height'] * scale),
+                     distortion_model=data.get('distortion_model', 'plumb_bob'))
+    msg.header.frame_id = frame_id
+    msg.k, msg.p = k, p
+    msg.d = [float(v) for v in data['distortion_coefficients']['data']]
+    msg.r = [float(v) for v in data['rectification_matrix']['data']]
+    return msg
+
+
+class ArdroneDriver(Node):
+    """The driver node; see the module docstring."""
+
+    def __init__(self, **kwargs):
+        super().__init__('ardrone_driver', **kwargs)
+        self.p = p = self._declare_parameters()
+        share = get_package_share_directory('ardrone_driver')
+        scale_front = 2.0 if p['video_codec'] == '720p' else 1.0
+        self.infos = {
+            'front': camera_info_from_yaml(p['front_calibration'] or os.path.join(share, 'camera', 'ardrone_front.yaml'),
+                                           p['front_camera_frame'], scale_front),
+            'bottom': camera_info_from_yaml(p['bottom_calibration'] or os.path.join(share, 'camera',
+                                                                                    'ardrone_bottom.yaml'),
+                                            p['bottom_camera_frame']),
+        }
+        self.camera = 'front'
+        self.capture_clock = CaptureClock(p['video_min_latency'])
+        ids = session_ids()
+        self.controller = Controller(ids, p['command_timeout'], p['navdata_timeout'],
+                                     initial_configs=self._initial_configs(ids))
+        self.pub = {
+            'imu': self.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data),
+            'velocity': self.create_publisher(TwistStamped, 'ardrone/velocity', qos_profile_sensor_data),
+            'sonar': self.create_publisher(Range, 'ardrone/sonar', qos_profile_sensor_data),
+            'battery': self.create_publisher(BatteryState, 'ardrone/battery', 10),
+            'state': self.create_publisher(String, 'ardrone/state', 10),
+            'image': self.create_publisher(Image, 'ardrone/image_raw', qos_profile_sensor_data),
+            'info': self.create_publisher(CameraInfo, 'ardrone/camera_info', qos_profile_sensor_data),
+        }
+        for name in ('front', 'bottom'):
+            self.pub[name + '_image'] = self.create_publisher(Image, f'ardrone/{name}/image_raw',
+                                                              qos_profile_sensor_data)
+            self.pub[name + '_info'] = self.create_publisher(CameraInfo, f'ardrone/{name}/camera_info',
+                                                             qos_profile_sensor_data)
+        self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, 10)
+        self.create_subscription(Empty, 'ardrone/takeoff', lambda _: self._do(self.controller.takeoff, 'takeoff'), 10)
+        self.create_subscription(Empty, 'ardrone/land', lambda _: self._do(self.controller.land, 'land'), 10)
+        self.create_subscription(Empty, 'ardrone/reset', self.on_reset, 10)
+        self.create_service(SetBool, 'ardrone/camera', self.on_camera)
+        self.create_service(Trigger, 'ardrone/flat_trim', self.on_flat_trim)
+        self.counters = {'navdata': 0, 'frames': 0, 'bad_cmd_vel': 0}
+        self._state = ''
+        self._last_battery = 0.0
+        self._warned_bad_cmd = 0.0
+        self.link = DroneLink(self.controller, p['drone_ip'], p['at_port'], p['navdata_port'], p['video_port'],
+                              p['navdata_local_port'], on_navdata=self.on_navdata, on_frame=self.on_frame,
+                              on_error=lambda text: self.get_logger().warning(text), video=p['video'])
+        self.create_timer(0.2, self.publish_state)
+        self.link.start()
+        self.get_logger().info(f"talking to the AR.Drone at {p['drone_ip']} (AT {p['at_port']}, navdata "
+                               f"{p['navdata_port']} -> local {self.link.navdata_local_port}, video {p['video_port']})")
+
+    # Parameters ---------------------------------------------------------------------------------------------------
+
+    def _declare_parameters(self) -> dict:
+        specs = {
+            'drone_ip': ('192.168.1.1', 'address of the drone', None),
+            'at_port': (5556, 'UDP port of AT commands on the drone', (1, 65535)),
+            'navdata_port': (5554, 'UDP port of navdata on the drone', (1, 65535)),
+            'video_port': (5555, 'TCP port of the video stream on the drone', (1, 65535)),
+            'navdata_local_port': (5554, 'local UDP port navdata arrives on (0 = any free port)', (0, 65535)),
+            'navdata_full': (True, 'all navdata options at 200 Hz (false: demo at 15 Hz)', None),
+            'video': (True, 'receive and publish the video stream', None),
+            'video_codec': ('360p', '360p or 720p H.264 stream', None),
+            'euler_angle_max': (0.21, 'largest tilt a full roll/pitch command asks, rad', (0.05, 0.52)),
+            'control_vz_max': (0.7, 'vertical speed of a full gaz command, m/s', (0.2, 2.0)),
+            'control_yaw': (1.75, 'yaw rate of a full yaw command, rad/s', (0.7, 6.11)),
+            'altitude_max': (3.0, 'highest altitude the drone climbs to, m', (0.5, 100.0)),
+            'outdoor': (False, 'outdoor flight (the drone\'s own limits differ)', None),
+            'flight_without_shell': (False, 'flying without the indoor hull', None),
+            'command_timeout': (0.5, 'no cmd_vel for this long -> hover, s', (0.05, 5.0)),
+            'navdata_timeout': (1.0, 'no navdata for this long -> disconnected, s', (0.2, 10.0)),
+            'video_min_latency': (0.075, 'smallest delay from capture to arrival of a frame, s', (0.0, 1.0)),
+            'front_calibration': ('', 'front camera calibration YAML (empty: the installed one)', None),
+            'bottom_calibration': ('', 'bottom camera calibration YAML (empty: the installed one)', None),
+            'base_frame': ('base_link', 'frame of Imu, velocity and sonar', None),
+            'front_camera_frame': ('ardrone_front_optical', 'frame_id of front images', None),
+            'bottom_camera_frame': ('ardrone_bottom_optical', 'frame_id of bottom images', None),
+            'orientation_variance': (1e-4, 'Imu orientation variance, rad^2', (1e-9, 10.0)),
+            'angular_velocity_variance': (1e-4, 'Imu angular velocity variance, (rad/s)^2', (1e-9, 10.0)),
+            'linear_acceleration_variance': (1e-2, 'Imu linear acceleration variance, (m/s^2)^2', (1e-9, 100.0)),
+            'velocity_variance': (1e-2, 'optical-flow velocity variance, (m/s)^2', (1e-9, 100.0)),
+        }
+        values = {}
+        for name, (default, text, bounds) in specs.items():
+            descriptor = ParameterDescriptor(description=text)
+            if bounds is not None and isinstance(default, int) and not isinstance(default, bool):
+                descriptor.integer_range = [IntegerRange(from_value=bounds[0], to_value=bounds[1], step=1)]
+            elif bounds is not None:
+                descriptor.floating_point_range = [FloatingPointRange(from_value=bounds[0], to_value=bounds[1])]
+            values[name] = self.declare_parameter(name, default, descriptor).value
+        if values['video_codec'] not in CODECS:
+            raise ParameterError(f"parameter video_codec: {values['video_codec']!r} is not one of {', '.join(CODECS)}")
+        for name in ('front_calibration', 'bottom_calibration'):
+            if values[name] and not os.path.isfile(values[name]):
+                raise ParameterError(f'parameter {name}: no file {values[name]!r}')
+        return values
+
+    def _initial_configs(self, ids) -> list[tuple[str, object]]:
+        p = self.p
+        session, profile, application = ids
+        return [
+            ('custom:session_id', session), ('custom:profile_id', profile), ('custom:application_id', application),
+            ('general:navdata_demo', not p['navdata_full']),
+            ('general:navdata_options', ALL_OPTIONS if p['navdata_full'] else 65537),
+            ('control:outdoor', p['outdoor']), ('control:flight_without_shell', p['flight_without_shell']),
+            ('control:euler_angle_max', f"{p['euler_angle_max']:.4f}"),
+            ('control:control_vz_max', int(round(p['control_vz_max'] * 1000))),
+            ('control:control_yaw', f"{p['control_yaw']:.4f}"),
+            ('control:altitude_max', int(round(p['altitude_max'] * 1000))),
+            ('video:video_codec', CODECS[p['video_codec']]), ('video:video_channel', 0),
+        ]
+
+    # Commands in --------------------------------------------------------------------------------------------------
+
+    def _do(self, action, name: str) -> None:
+        with self.link.lock:
+            action()
+        self.get_logger().info(f'{name} requested')
+
+    def on_cmd_vel(self, msg: Twist) -> None:
+        try:
+            pcmd = pcmd_from_twist(msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x, msg.angular.y,
+                                   msg.angular.z)
+        except ValueError as exc:
+            self.counters['bad_cmd_vel'] += 1
+            pcmd = HOVER
+            if time.monotonic() - self._warned_bad_cmd > 1.0:
+                self._warned_bad_cmd = time.monotonic()
+                self.get_logger().warning(f'{exc}: ignored, hovering ({self.counters["bad_cmd_vel"]} so far)')
+        with self.link.lock:
+            self.controller.set_command(pcmd, time.monotonic())
+
+    def on_reset(self, _msg) -> None:
+        with self.link.lock:
+            self.controller.emergency(time.monotonic())
+        self.get_logger().warning('emergency toggle requested (ardrone/reset)')
+
+    def on_camera(self, request, response):
+        camera = 'bottom' if request.data else 'front'
+        with self.link.lock:
+            self.controller.configs.put('video:video_channel', 1 if request.data else 0)
+        self.camera = camera
+        self.capture_clock.reset()
+        self.link.video_reset.set()
+        response.success, response.message = True, f'switching the stream to the {camera} camera'
+        return response
+
+    def on_flat_trim(self, _request, response):
+        with self.link.lock:
+            flying = self.controller.state is not None and self.controller.state & 1
+            if not flying:
+                self.controller.flat_trim()
+        response.success = not flying
+        response.message = 'flat trim sent' if not flying else 'refused: flat trim only on the ground'
+        return response
+
+    # Data out (called from DroneLink's threads) -------------------------------------------------------------------
+
+    def on_navdata(self, packet: Navdata, _received: float) -> None:
+        try:
+            self._publish_navdata(packet)
+        except Exception as exc:  # noqa: BLE001 - one bad packet must not stop the navdata thread
+            self.get_logger().error(f'navdata not published: {type(exc).__name__}: {exc}')
+
+    def _publish_navdata(self, packet: Navdata) -> None:
+        self.counters['navdata'] += 1
+        stamp = self.get_clock().now().to_msg()
+        frame = self.p['base_frame']
+        att = conversions.attitude(packet)
+        if att is not None:
+            imu = Imu()
+            imu.header.stamp, imu.header.frame_id = stamp, frame
+            imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = att.quaternion()
+            imu.orientation_covariance = _diagonal(self.p['orientation_variance'])
+            gyro, acc = conversions.angular_velocity(packet), conversions.linear_acceleration(packet)
+            if gyro is not None:
+                imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = gyro
+                imu.angular_velocity_covariance = _diagonal(self.p['angular_velocity_variance'])
+            else:
+                imu.angular_velocity_covariance[0] = -1.0
+            if acc is not None:
+                imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = acc
+                imu.linear_acceleration_covariance = _diagonal(self.p['linear_acceleration_variance'])
+            else:
+                imu.linear_acceleration_covariance[0] = -1.0
+            self.pub['imu'].publish(imu)
+        velocity = conversions.velocity(packet)
+        if velocity is not None:
+            twist = TwistStamped()
+            twist.header.stamp, twist.header.frame_id = stamp, frame
+            twist.twist.linear.x, twist.twist.linear.y, twist.twist.linear.z = velocity
+            self.pub['velocity'].publish(twist)
+        sonar = conversions.sonar_range(packet)
+        if sonar is not None:
+            r = Range(radiation_type=Range.ULTRASOUND, field_of_view=0.44, min_range=0.2, max_range=6.0,
+                      range=float(sonar))
+            r.header.stamp, r.header.frame_id = stamp, frame
+            self.pub['sonar'].publish(r)
+        now = time.monotonic()
+        if now - self._last_battery > 0.2:
+            self._last_battery = now
+            percent, volts = conversions.battery(packet)
+            b = BatteryState(present=True, power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO,
+                             percentage=float('nan') if percent is None else percent,
+                             voltage=float('nan') if volts is None else volts)
+            b.header.stamp = stamp
+            self.pub['battery'].publish(b)
+        self._set_state(conversions.state_name(packet))
+
+    def on_frame(self, frame: DecodedFrame, received: float) -> None:
+        try:
+            self._publish_frame(frame, received)
+        except Exception as exc:  # noqa: BLE001 - one bad frame must not stop the video thread
+            self.get_logger().error(f'frame not published: {type(exc).__name__}: {exc}')
+
+    def _publish_frame(self, frame: DecodedFrame, received: float) -> None:
+        self.counters['frames'] += 1
+        now_ns = self.get_clock().now().nanoseconds
+        received_ns = now_ns - int((time.monotonic() - received) * 1e9)
+        stamp = Time(nanoseconds=self.capture_clock.capture_ns(frame.timestamp_ms, received_ns)).to_msg()
+        info = self.infos[self.camera]
+        h, w = frame.image.shape[:2]
+        msg = Image(height=h, width=w, encoding='rgb8', is_bigendian=0, step=w * 3, data=frame.image.tobytes())
+        msg.header.stamp, msg.header.frame_id = stamp, info.header.frame_id
+        info.header.stamp = stamp
+        for image_topic, info_topic in (('image', 'info'), (self.camera + '_image', self.camera + '_info')):
+            self.pub[image_topic].publish(msg)
+            self.pub[info_topic].publish(info)
+
+    def publish_state(self) -> None:
+        with self.link.lock:
+            connected = self.controller.link.connected
+        if not connected:
+            self._set_state('disconnected')
+        self.pub['state'].publish(String(data=self._state))
+
+    def _set_state(self, state: str) -> None:
+        if state != self._state:
+            self.get_logger().info(f'state: {self._state or "(start)"} -> {state}')
+            self._state = state
+
+    def destroy_node(self):
+        self.link.stop()
+        return super().destroy_node()
+
+
+def _diagonal(variance: float) -> list[float]:
+    return [variance, 0.0, 0.0, 0.0, variance, 0.0, 0.0, 0.0, variance]
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = ArdroneDriver()
+    except (ParameterError, ParameterException, OSError) as exc:
+        print(f'ardrone_driver: cannot start: {exc}', flush=True)
+        rclpy.try_shutdown()
+        return 2
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
