@@ -12,6 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/camera', glob('../../config/camera/*.yaml')),
+        ('share/' + package_name + '/pads', glob('../../config/pads/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -20,5 +21,5 @@ setup(
     description='Simulated AR.Drone 2.0: landing pad rendering with exact ground truth.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': ['ardrone_emulator = ardrone_sim.emulator_main:main']},
 )

@@ -57,8 +57,10 @@ class DroneEmulator:
     state is a copy of the motion model's DroneState at capture time."""
 
     def __init__(self, config: EmulatorConfig = EmulatorConfig(),
-                 frame_source: Callable[[int, object], np.ndarray | None] | None = None):
+                 frame_source: Callable[[int, object], np.ndarray | None] | None = None,
+                 replay: list[bytes] | None = None):
         self.config = config
+        self.replay = replay  # PaVE frames (header + payload) sent as they are, looping, instead of frame_source
         self.model = MotionModel(Limits(), start=config.start, yaw=config.start_yaw)
         self.frame_source = frame_source
         self.lock = threading.Lock()
@@ -274,6 +276,9 @@ class DroneEmulator:
                 self._serve_video(conn)
 
     def _serve_video(self, conn: socket.socket) -> None:
+        if self.replay:
+            self._replay_video(conn)
+            return
         encoder, channel, number = None, None, 0
         pending: deque[tuple[float, bytes]] = deque()
         period = 1.0 / self.config.video_fps
@@ -300,6 +305,17 @@ class DroneEmulator:
                 except OSError:
                     return
             self._stop.wait(0.002)
+
+    def _replay_video(self, conn: socket.socket) -> None:
+        period, k = 1.0 / self.config.video_fps, 0
+        while not self._stop.is_set():
+            try:
+                conn.sendall(self.replay[k % len(self.replay)])
+                self.stats['video_frames_sent'] += 1
+            except OSError:
+                return
+            k += 1
+            self._stop.wait(period)
 
     def _encoder(self, width: int, height: int):
         codec = av.CodecContext.create('libx264', 'w')
