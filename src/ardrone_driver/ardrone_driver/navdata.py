@@ -10,6 +10,8 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass, field
 
+import numpy as np
+
 HEADER = 0x55667788
 CHECKSUM_TAG = 0xFFFF
 
@@ -50,7 +52,24 @@ OPTIONS = {
                     'magneto_radius error_mean error_var', '3h12fBI3f'),
     26: ('wifi', 'link_quality', 'I'),
 }
+def _plan(names: str) -> list[tuple[str, int, int | None]]:
+    """Field names -> (name, first index, end index or None for a scalar) into the unpacked tuple."""
+    plan, i = [], 0
+    for name in names.split():
+        if name.endswith(']'):
+            base, count = name[:-1].split('[')
+            plan.append((base, i, i + int(count)))
+            i += int(count)
+        else:
+            plan.append((name, i, None))
+            i += 1
+    return plan
+
+
 _STRUCTS = {tag: (name, names.split(), struct.Struct('<' + fmt)) for tag, (name, names, fmt) in OPTIONS.items()}
+_PLANS = {tag: _plan(names) for tag, (_, names, _) in OPTIONS.items()}
+_SCALARS = {tag: tuple(name for name, _, end in plan) for tag, plan in _PLANS.items()
+            if all(end is None for _, _, end in plan)}
 _HEADER = struct.Struct('<IIII')
 _OPTION = struct.Struct('<HH')
 
@@ -80,64 +99,119 @@ class Navdata:
         return None if demo is None else CTRL_STATES.get(demo['ctrl_state'] >> 16, 'unknown')
 
 
-def _unpack(names: list[str], values: tuple) -> dict:
-    out, i = {}, 0
-    for name in names:
-        if name.endswith(']'):
-            base, count = name[:-1].split('[')
-            out[base] = list(values[i:i + int(count)])
-            i += int(count)
-        else:
-            out[name] = values[i]
-            i += 1
-    return out
-
-
 def checksum(data: bytes) -> int:
     """The navdata checksum: the sum of the bytes, mod 2^32."""
-    return sum(data) & 0xFFFFFFFF
+    return int(np.frombuffer(data, np.uint8).sum(dtype=np.uint64)) & 0xFFFFFFFF
 
 
 def decode(data: bytes) -> Navdata:
-    """Decode one navdata datagram; raises NavdataError for anything that cannot be trusted."""
+    """Decode one navdata datagram; raises NavdataError for anything that cannot be trusted.
+
+    The drone sends the same options in the same order packet after packet, so the option layout of the last packets
+    is remembered (by length): when the option headers of a new packet match it byte for byte, one precompiled
+    struct unpacks every known option at once. Otherwise the options are walked one by one."""
     if len(data) < _HEADER.size + 8:
         raise NavdataError(f'{len(data)} bytes is shorter than a header and a checksum option')
     header, state, sequence, vision = _HEADER.unpack_from(data)
     if header != HEADER:
         raise NavdataError(f'header 0x{header:08x} is not 0x{HEADER:08x}')
     packet = Navdata(state, sequence, vision)
-    offset = _HEADER.size
-    while offset < len(data):
-        if offset + _OPTION.size > len(data):
-            raise NavdataError(f'option header at byte {offset} runs past the end ({len(data)} bytes)')
-        tag, size = _OPTION.unpack_from(data, offset)
-        if size < _OPTION.size:
+    layout = _LAYOUTS.get(len(data))
+    if layout is not None and layout.matches(data):
+        layout.decode(data, packet)
+        return packet
+    _walk(data, packet)
+    _LAYOUTS[len(data)] = _Layout(data)
+    if len(_LAYOUTS) > 16:
+        _LAYOUTS.pop(next(iter(_LAYOUTS)))
+    return packet
+
+
+def _walk(data: bytes, packet: Navdata) -> list[tuple[int, int, int]]:
+    """Walk the options one by one, checking each size; returns (tag, offset, size) of each option."""
+    offset, end, seen = _HEADER.size, len(data), []
+    unpack_option = _OPTION.unpack_from
+    while offset < end:
+        if offset + 4 > end:
+            raise NavdataError(f'option header at byte {offset} runs past the end ({end} bytes)')
+        tag, size = unpack_option(data, offset)
+        if size < 4:
             raise NavdataError(f'option {tag} at byte {offset} has size {size} < 4')
-        if offset + size > len(data):
-            raise NavdataError(f'option {tag} at byte {offset} claims {size} bytes, only {len(data) - offset} left')
-        payload = data[offset + _OPTION.size:offset + size]
+        if offset + size > end:
+            raise NavdataError(f'option {tag} at byte {offset} claims {size} bytes, only {end - offset} left')
+        seen.append((tag, offset, size))
         if tag == CHECKSUM_TAG:
             if size != 8:
                 raise NavdataError(f'checksum option has size {size}, not 8')
-            stored = struct.unpack_from('<I', payload)[0]
-            computed = checksum(data[:offset])
-            if stored != computed:
-                raise NavdataError(f'checksum mismatch: computed {computed}, stored {stored}')
-            if offset + size != len(data):
-                raise NavdataError(f'{len(data) - offset - size} bytes after the checksum option')
-            packet.checksum = stored
-            return packet
-        packet.options.update(_option(tag, payload))
+            _check(data, offset)
+            if offset + size != end:
+                raise NavdataError(f'{end - offset - size} bytes after the checksum option')
+            packet.checksum = struct.unpack_from('<I', data, offset + 4)[0]
+            return seen
+        _option(packet.options, tag, data, offset + 4, size - 4)
         offset += size
     raise NavdataError('no checksum option')
 
 
-def _option(tag: int, payload: bytes) -> dict:
+def _check(data: bytes, offset: int) -> None:
+    stored = struct.unpack_from('<I', data, offset + 4)[0]
+    computed = checksum(memoryview(data)[:offset])
+    if stored != computed:
+        raise NavdataError(f'checksum mismatch: computed {computed}, stored {stored}')
+
+
+class _Layout:
+    """The option layout of one packet, to decode packets with the same option headers in one unpack."""
+
+    def __init__(self, data: bytes):
+        self.options = _walk(data, Navdata(0, 0, 0))
+        self.header_index = np.concatenate([np.arange(o, o + 4) for _, o, _ in self.options])
+        self.expected = np.frombuffer(data, np.uint8)[self.header_index].copy()
+        fmt, self.known, self.raw = '<', [], []
+        position = 0
+        for tag, offset, size in self.options[:-1]:
+            spec = _STRUCTS.get(tag)
+            if spec is not None and size - 4 >= spec[2].size:
+                fmt += f'{offset + 4 - position}x' + spec[2].format.lstrip('<')
+                position = offset + 4 + spec[2].size
+                self.known.append((tag, spec[0], len(spec[2].unpack_from(data, offset + 4))))
+            else:
+                self.raw.append((tag, offset + 4, offset + size))
+        self.struct = struct.Struct(fmt)
+        self.checksum_offset = self.options[-1][1]
+
+    def matches(self, data: bytes) -> bool:
+        return bool(np.array_equal(np.frombuffer(data, np.uint8)[self.header_index], self.expected))
+
+    def decode(self, data: bytes, packet: Navdata) -> None:
+        _check(data, self.checksum_offset)
+        packet.checksum = struct.unpack_from('<I', data, self.checksum_offset + 4)[0]
+        values = self.struct.unpack_from(data)
+        options, i = packet.options, 0
+        for tag, name, count in self.known:
+            chunk = values[i:i + count]
+            i += count
+            scalars = _SCALARS.get(tag)
+            options[name] = dict(zip(scalars, chunk)) if scalars is not None else {
+                field: chunk[a] if b is None else chunk[a:b] for field, a, b in _PLANS[tag]}
+        for tag, start, stop in self.raw:
+            options[tag] = data[start:stop]
+
+
+_LAYOUTS: dict[int, _Layout] = {}
+
+
+def _option(options: dict, tag: int, data: bytes, start: int, length: int) -> None:
     known = _STRUCTS.get(tag)
-    if known is None or len(payload) < known[2].size:
-        return {tag: bytes(payload)}  # unknown tag, or an older firmware's shorter struct
-    name, names, layout = known
-    return {name: _unpack(names, layout.unpack_from(payload))}
+    if known is None or length < known[2].size:
+        options[tag] = bytes(data[start:start + length])  # unknown tag, or an older firmware's shorter struct
+        return
+    values = known[2].unpack_from(data, start)
+    scalars = _SCALARS.get(tag)
+    if scalars is not None:
+        options[known[0]] = dict(zip(scalars, values))
+    else:
+        options[known[0]] = {name: values[i] if end is None else values[i:end] for name, i, end in _PLANS[tag]}
 
 
 def encode(state: int, sequence: int, vision_defined: int, options: dict) -> bytes:
