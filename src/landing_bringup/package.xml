@@ -11,6 +11,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>aruco_pose</exec_depend>
   <exec_depend>ardrone_sim</exec_depend>
+  <exec_depend>ardrone_driver</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -23,6 +23,7 @@ setup(
             'pose_demo = landing_bringup.pose_demo:main',
             'bench_aruco = landing_bringup.bench_aruco:main',
             'bench_dds = landing_bringup.bench_dds:main',
+            'bench_driver = landing_bringup.bench_driver:main',
         ],
     },
 )
