@@ -15,7 +15,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import BatteryState, Image, Imu, Range
 from std_msgs.msg import Empty, String
-from std_srvs.srv import SetBool
+from std_srvs.srv import SetBool, Trigger
 
 from conftest import installed
 
@@ -147,7 +147,7 @@ def test_takeoff_cmd_vel_signs_timeout_to_hover_and_land(graph):
     assert graph.wait(lambda: graph.state() == 'landed', timeout=20.0)
 
 
-def test_nan_cmd_vel_is_ignored_and_hovers(graph):
+def test_nan_cmd_vel_is_ignored_and_flat_trim_on_the_ground(graph):
     assert graph.wait(lambda: graph.state() == 'landed')
     bad = Twist()
     bad.linear.x = math.nan
@@ -155,6 +155,11 @@ def test_nan_cmd_vel_is_ignored_and_hovers(graph):
         graph.cmd.publish(bad)
         time.sleep(0.1)
     assert graph.emulator.pcmd is None and graph.driver.poll() is None
+    trim = graph.node.create_client(Trigger, 'ardrone/flat_trim')
+    assert trim.wait_for_service(timeout_sec=10.0)
+    future = trim.call_async(Trigger.Request())
+    assert graph.wait(future.done) and future.result().success
+    assert graph.wait(lambda: graph.emulator.stats['at_FTRIM'] == 1)
 
 
 def test_video_frames_and_the_camera_switch(graph):
