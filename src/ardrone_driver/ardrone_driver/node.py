@@ -259,11 +259,11 @@ class ArdroneDriver(Node):
             r.header.stamp, r.header.frame_id = stamp, frame
             self.pub['sonar'].publish(r)
         now = time.monotonic()
-        if now - self._last_battery > 0.2:
+        percent, volts = conversions.battery(packet)
+        if percent is not None and now - self._last_battery > 0.2:  # bootstrap packets carry no battery
             self._last_battery = now
-            percent, volts = conversions.battery(packet)
             b = BatteryState(present=True, power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO,
-                             percentage=float('nan') if percent is None else percent,
+                             percentage=percent,
                              voltage=float('nan') if volts is None else volts)
             b.header.stamp = stamp
             self.pub['battery'].publish(b)
