@@ -17,3 +17,32 @@ aruco_pose:
     front_camera_rpy: [-1.5707963267948966, 0.0, -1.5707963267948966]
     bottom_camera_xyz: [0.0, -0.02, 0.0]
     bottom_camera_rpy: [3.141592653589793, 0.0, -1.5707963267948966]
+
+ardrone_driver:
+  ros__parameters:
+    drone_ip: 192.168.1.1
+    at_port: 5556
+    navdata_port: 5554
+    video_port: 5555
+    navdata_local_port: 5554      # where navdata arrives here (0 = any free port)
+    navdata_full: true            # all options at 200 Hz (false: demo at 15 Hz)
+    video: true
+    video_codec: 360p             # 360p | 720p (the paper's start needs 720p)
+    euler_angle_max: 0.21         # rad, tilt of a full roll/pitch command
+    control_vz_max: 0.7           # m/s, climb rate of a full gaz command
+    control_yaw: 1.75             # rad/s, yaw rate of a full yaw command
+    altitude_max: 3.0             # m
+    outdoor: false
+    flight_without_shell: false
+    command_timeout: 0.5          # s without cmd_vel -> hover
+    navdata_timeout: 1.0          # s without navdata -> disconnected
+    video_min_latency: 0.075      # s, smallest capture-to-arrival delay of a frame
+    front_calibration: ""         # empty: the installed config/camera/ardrone_front.yaml
+    bottom_calibration: ""
+    base_frame: base_link
+    front_camera_frame: ardrone_front_optical
+    bottom_camera_frame: ardrone_bottom_optical
+    orientation_variance: 0.0001
+    angular_velocity_variance: 0.0001
+    linear_acceleration_variance: 0.01
+    velocity_variance: 0.01
