@@ -18,17 +18,7 @@ from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
 from conftest import installed
-
-
-def _free_ports(n):
-    import socket
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(('127.0.0.1', 0))
-    ports = [s.getsockname()[1] for s in socks]
-    for s in socks:
-        s.close()
-    return ports
+from landing_bringup.processes import free_ports
 
 
 def _frames(channel, state):
@@ -42,7 +32,7 @@ class Graph:
     """The emulator in this process, the driver as a child process, and a peer node recording its topics."""
 
     def __init__(self, domain_id, tmp_path):
-        at, nav, video, local = _free_ports(4)
+        at, nav, video, local = free_ports(4)
         self.config = EmulatorConfig(at_port=at, navdata_port=nav, video_port=video, video_fps=15.0)
         self.emulator = DroneEmulator(self.config, _frames).start()
         env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id)}

@@ -12,7 +12,6 @@ import json
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -27,7 +26,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Image, Imu
 
-from .processes import executable, graph_environment
+from .processes import executable, free_ports, graph_environment
 
 BITS, BLOCK = 12, 40
 
@@ -78,16 +77,6 @@ def frame_number(image: np.ndarray) -> int:
     return value
 
 
-def _free_ports(n: int) -> list[int]:
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(('127.0.0.1', 0))
-    ports = [s.getsockname()[1] for s in socks]
-    for s in socks:
-        s.close()
-    return ports
-
-
 def _cpu_seconds(pid: int) -> float:
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
@@ -95,7 +84,7 @@ def _cpu_seconds(pid: int) -> float:
 
 def run_phase(video: bool, seconds: float, domain_id: int, fps: float) -> dict:
     """One run of the driver against the emulator: latencies and rates over `seconds` after warm-up."""
-    at, nav, vid, local = _free_ports(4)
+    at, nav, vid, local = free_ports(4)
     emulator = TaggedEmulator(EmulatorConfig(at_port=at, navdata_port=nav, video_port=vid, video_fps=fps,
                                              video_latency=0.0)).start()
     env = graph_environment(domain_id)

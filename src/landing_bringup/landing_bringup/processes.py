@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
 import subprocess
 from pathlib import Path
 
@@ -29,6 +30,17 @@ def graph_environment(domain_id: int) -> dict[str, str]:
                FASTRTPS_DEFAULT_PROFILES_FILE=profile, FASTDDS_DEFAULT_PROFILES_FILE=profile,
                PYTHONUNBUFFERED='1')
     return env
+
+
+def free_ports(count: int, host: str = '127.0.0.1') -> list[int]:
+    """Ports that are free on host right now (UDP), for emulated drones and tests."""
+    sockets = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(count)]
+    for s in sockets:
+        s.bind((host, 0))
+    ports = [s.getsockname()[1] for s in sockets]
+    for s in sockets:
+        s.close()
+    return ports
 
 
 class ProcessGroup:
