@@ -1,0 +1,1 @@
+"""Fusion of vision, IMU, optical-flow velocity and sonar. Only node.py imports rclpy."""

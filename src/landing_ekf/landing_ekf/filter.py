@@ -1,0 +1,313 @@
+"""The landing filter: an extended Kalman filter (filterpy) over model.py's state, fusing each measurement at the time
+it was taken.
+
+Delays: every processed measurement leaves a checkpoint (time, state, covariance) and stays in a log for `history`
+seconds. A measurement older than the filter's time (vision arrives 75-200 ms late) rewinds to the checkpoint before
+it, is fused there, and the logged measurements after it are fused again in order, so the estimate at `now` is what
+it would have been had everything arrived on time. Older than the history: dropped and counted.
+
+Outliers: the normalised innovation squared is checked against the chi-square quantile of `gate_probability` for the
+measurement's dimension; after `max_rejections` rejections in a row of one kind the next one is accepted with the
+covariance widened to it, so a real jump (a moved pad) is not locked out for ever.
+
+The filter starts uninitialised and initialises on the first vision fix; until then other measurements are ignored
+(counted). The drone's attitude for each step comes from the IMU sample nearest in time.
+"""
+from __future__ import annotations
+
+import bisect
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+from filterpy.kalman import ExtendedKalmanFilter
+from scipy.stats import chi2
+
+from . import model
+from .model import N, O, Attitude
+
+
+@dataclass
+class FilterConfig:
+    history: float = 0.5                # s of measurements kept for late fusion
+    accel_noise: float = 0.8            # m/s^2 / sqrt(Hz), acceleration error with the IMU's force
+    accel_noise_without_imu: float = 3.0
+    offset_noise: float = 0.01          # rad / sqrt(s), random walk of the yaw offset
+    bias_noise: float = 0.01            # m/s / sqrt(s), random walk of the flow bias
+    velocity_noise: float = 0.05        # m/s, flow velocity (x, y)
+    vertical_velocity_noise: float = 0.1
+    sonar_noise: float = 0.02           # m
+    sonar_min: float = 0.2
+    sonar_max: float = 6.0
+    velocity_min_interval: float = 0.02  # s: flow velocity is fused at most at 50 Hz (consecutive ones correlate)
+    gate_probability: float = 0.95
+    max_rejections: int = 5
+    initial_velocity_sigma: float = 0.5
+    initial_bias_sigma: float = 0.1
+    imu_max_gap: float = 0.1            # s: an IMU sample further than this from a step is not used
+
+
+@dataclass
+class ImuSample:
+    t: float
+    attitude: Attitude
+    force: np.ndarray | None            # specific force in the body frame, m/s^2 (+g on z at rest)
+
+
+@dataclass
+class Estimate:
+    """The state at time t: position and velocity in landing_pad, yaw offset, flow bias, covariance, attitude."""
+
+    t: float
+    x: np.ndarray
+    P: np.ndarray
+    attitude: Attitude | None
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.x[model.P]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.x[model.V]
+
+    @property
+    def yaw(self) -> float | None:
+        return None if self.attitude is None else model.wrap(self.attitude.yaw + self.x[O])
+
+
+@dataclass(order=True)
+class _Entry:
+    t: float
+    order: int
+    kind: str = field(compare=False)
+    z: np.ndarray = field(compare=False)
+    R: np.ndarray | None = field(compare=False)
+    decision: str = field(default='accept', compare=False)
+
+
+class LandingFilter:
+    """See the module docstring. Times are in seconds on any one clock (message stamps)."""
+
+    def __init__(self, config: FilterConfig = FilterConfig()):
+        self.config = config
+        self.counters: Counter = Counter()
+        self._gates = {dim: chi2.ppf(config.gate_probability, dim) for dim in (1, 2, 3, 4)}
+        self._imu_t: list[float] = []
+        self._imu: list[ImuSample] = []
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything: uninitialised, until the next vision fix."""
+        self.ekf = ExtendedKalmanFilter(N, 4)
+        self.t: float | None = None
+        self._log: list[_Entry] = []
+        self._checkpoints: list[tuple[float, np.ndarray, np.ndarray]] = []
+        self._rejections: Counter = Counter()
+        self._order = 0
+        self._last_velocity_t = -math.inf
+        self._imu_t.clear()
+        self._imu.clear()
+
+    @property
+    def initialised(self) -> bool:
+        return self.t is not None
+
+    # Inputs -------------------------------------------------------------------------------------------------------
+
+    def add_imu(self, sample: ImuSample) -> None:
+        i = bisect.bisect(self._imu_t, sample.t)
+        self._imu_t.insert(i, sample.t)
+        self._imu.insert(i, sample)
+        horizon = sample.t - max(2.0, 3 * self.config.history)
+        if self._imu_t[0] < horizon:
+            cut = bisect.bisect(self._imu_t, horizon)
+            del self._imu_t[:cut], self._imu[:cut]
+
+    def add_vision(self, t: float, position, yaw: float, covariance) -> str:
+        """A vision fix: base_link position and yaw in landing_pad, covariance (4x4 over x, y, z, yaw)."""
+        att = self.attitude_at(t)
+        imu_yaw = 0.0 if att is None else att.yaw
+        z = np.array([*position, model.wrap(yaw - imu_yaw)], float)
+        R = np.asarray(covariance, float)
+        if not self.initialised:
+            self._initialise(t, z, R)
+            return 'initialised'
+        return self._add(_Entry(t, self._next(), 'vision', z, R))
+
+    def add_velocity(self, t: float, body_velocity) -> str:
+        if not self.initialised:
+            return self._count('waiting_for_vision')
+        if t - self._last_velocity_t < self.config.velocity_min_interval:
+            return self._count('velocity_thinned')
+        self._last_velocity_t = t
+        return self._add(_Entry(t, self._next(), 'velocity', np.asarray(body_velocity, float), None))
+
+    def add_sonar(self, t: float, distance: float) -> str:
+        if not self.config.sonar_min <= distance <= self.config.sonar_max:
+            return self._count('sonar_out_of_range')
+        if not self.initialised:
+            return self._count('waiting_for_vision')
+        return self._add(_Entry(t, self._next(), 'sonar', np.array([distance]), None))
+
+    # Output -------------------------------------------------------------------------------------------------------
+
+    def estimate(self, t: float) -> Estimate | None:
+        """The state predicted to t from everything fused so far (the filter itself is not changed)."""
+        if not self.initialised:
+            return None
+        x, P = self.ekf.x.copy(), self.ekf.P.copy()
+        if t > self.t:
+            x, P = self._predicted(x, P, self.t, t)
+        return Estimate(t, x, P, self.attitude_at(t))
+
+    def attitude_at(self, t: float) -> Attitude | None:
+        sample = self._imu_near(t)
+        return None if sample is None else sample.attitude
+
+    # Internals ----------------------------------------------------------------------------------------------------
+
+    def _next(self) -> int:
+        self._order += 1
+        return self._order
+
+    def _count(self, what: str) -> str:
+        self.counters[what] += 1
+        return what
+
+    def _initialise(self, t: float, z: np.ndarray, R: np.ndarray) -> None:
+        c = self.config
+        self.ekf.x = np.zeros(N)
+        self.ekf.x[model.P] = z[:3]
+        self.ekf.x[O] = z[3]
+        P = np.zeros((N, N))
+        P[0:3, 0:3] = R[0:3, 0:3]
+        P[O, O] = R[3, 3]
+        P[model.V, model.V] = np.eye(3) * c.initial_velocity_sigma ** 2
+        P[model.B, model.B] = np.eye(2) * c.initial_bias_sigma ** 2
+        self.ekf.P = P
+        self.t = t
+        self._checkpoints = [(t, self.ekf.x.copy(), self.ekf.P.copy())]
+        self.counters['initialised'] += 1
+
+    def _add(self, entry: _Entry) -> str:
+        if entry.t < self._checkpoints[0][0]:
+            return self._count('too_old')
+        if entry.t >= self.t:
+            result = self._process(entry, first=True)
+            self._log.append(entry)
+            self._checkpoints.append((self.t, self.ekf.x.copy(), self.ekf.P.copy()))
+        else:
+            result = self._fuse_late(entry)
+        self._trim()
+        return result
+
+    def _fuse_late(self, entry: _Entry) -> str:
+        self.counters['late'] += 1
+        k = bisect.bisect_right([c[0] for c in self._checkpoints], entry.t) - 1
+        t0, x0, P0 = self._checkpoints[k]
+        self.t, self.ekf.x, self.ekf.P = t0, x0.copy(), P0.copy()
+        del self._checkpoints[k + 1:]
+        split = bisect.bisect_right([e.t for e in self._log], t0)  # the log is in time order
+        later, self._log = self._log[split:], self._log[:split]
+        result = None
+        for e in sorted(later + [entry]):
+            outcome = self._process(e, first=e is entry)
+            result = outcome if e is entry else result
+            self._log.append(e)
+            self._checkpoints.append((self.t, self.ekf.x.copy(), self.ekf.P.copy()))
+        return result
+
+    def _trim(self) -> None:
+        horizon = self.t - self.config.history
+        keep = bisect.bisect_left([c[0] for c in self._checkpoints], horizon)
+        keep = max(0, min(keep, len(self._checkpoints) - 1))
+        if keep:
+            del self._checkpoints[:keep]
+            first = self._checkpoints[0][0]
+            self._log = [e for e in self._log if e.t > first]
+
+    def _process(self, entry: _Entry, first: bool) -> str:
+        """Predict to the entry's time and fuse it (gated the first time; as decided then on replays)."""
+        self._predict_to(entry.t)
+        att = self.attitude_at(entry.t) or Attitude(0.0, 0.0, 0.0)
+        h, H, R = self._measurement(entry, att)
+        y = entry.z - h
+        if entry.kind == 'vision':
+            y[3] = model.wrap(y[3])
+        if first:
+            entry.decision = self._gate(entry.kind, y, H, R)
+        if entry.decision == 'reject':
+            return self._count(f'{entry.kind}_rejected')
+        if entry.decision == 'force':
+            self.counters[f'{entry.kind}_forced'] += 1
+            if entry.kind == 'vision':  # the pad moved (or was misplaced at the start): start over from this fix
+                self._restart_position(entry.z, entry.R)
+                return 'vision_forced'
+            Hp = np.linalg.pinv(H)  # widen the covariance so this measurement is believed
+            self.ekf.P = self.ekf.P + Hp @ np.outer(y, y) @ Hp.T
+        self._update(y, H, R)
+        return self._count(f'{entry.kind}_fused')
+
+    def _gate(self, kind: str, y: np.ndarray, H: np.ndarray, R: np.ndarray) -> str:
+        """accept, reject, or force (after max_rejections rejections in a row of this kind)."""
+        S = H @ self.ekf.P @ H.T + R
+        d2 = float(y @ np.linalg.solve(S, y))
+        if d2 <= self._gates[len(y)]:
+            self._rejections[kind] = 0
+            return 'accept'
+        self._rejections[kind] += 1
+        if self._rejections[kind] <= self.config.max_rejections:
+            return 'reject'
+        self._rejections[kind] = 0
+        return 'force'
+
+    def _restart_position(self, z: np.ndarray, R: np.ndarray) -> None:
+        """Position and yaw offset from the fix, uncorrelated with the rest; velocity and bias are kept."""
+        x, P = self.ekf.x, self.ekf.P
+        x[model.P], x[O] = z[:3], z[3]
+        for i in (0, 1, 2, O):
+            P[i, :] = 0.0
+            P[:, i] = 0.0
+        P[0:3, 0:3] = R[0:3, 0:3]
+        P[O, O] = R[3, 3]
+
+    def _update(self, y: np.ndarray, H: np.ndarray, R: np.ndarray) -> None:
+        x = self.ekf.x
+        self.ekf.update(y + H @ x, lambda _x: H, lambda _x: H @ _x, R)
+        self.ekf.x[O] = model.wrap(self.ekf.x[O])
+
+    def _measurement(self, entry: _Entry, att: Attitude):
+        c, x = self.config, self.ekf.x
+        if entry.kind == 'vision':
+            h, H = model.vision_model(x)
+            return h, H, entry.R
+        if entry.kind == 'velocity':
+            h, H = model.velocity_model(x, att)
+            return h, H, np.diag([c.velocity_noise ** 2] * 2 + [c.vertical_velocity_noise ** 2])
+        h, H = model.sonar_model(x, att)
+        return h, H, np.array([[c.sonar_noise ** 2]])
+
+    def _predict_to(self, t: float) -> None:
+        if t > self.t:
+            self.ekf.x, self.ekf.P = self._predicted(self.ekf.x, self.ekf.P, self.t, t)
+            self.t = t
+
+    def _predicted(self, x: np.ndarray, P: np.ndarray, t0: float, t1: float) -> tuple[np.ndarray, np.ndarray]:
+        sample = self._imu_near(t0)
+        c = self.config
+        with_force = sample is not None and sample.force is not None
+        x1, F, Q = model.transition(x, t1 - t0, sample.attitude if sample else None,
+                                    sample.force if with_force else None,
+                                    c.accel_noise if with_force else c.accel_noise_without_imu, c.offset_noise,
+                                    c.bias_noise)
+        return x1, F @ P @ F.T + Q
+
+    def _imu_near(self, t: float) -> ImuSample | None:
+        i = bisect.bisect(self._imu_t, t)
+        best = None
+        for j in (i - 1, i):
+            if 0 <= j < len(self._imu) and (best is None or abs(self._imu_t[j] - t) < abs(best.t - t)):
+                best = self._imu[j]
+        return best if best is not None and abs(best.t - t) <= self.config.imu_max_gap else None

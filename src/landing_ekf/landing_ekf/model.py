@@ -1,0 +1,105 @@
+"""The filter's model, in landing_pad (x, y along the marker, z up).
+
+State (9): position p (3), velocity v (3), yaw offset o (the pad's yaw minus the drone's own IMU yaw, whose zero is
+arbitrary), and the optical-flow velocity's bias b (body x and y).
+
+Prediction over dt: the IMU's specific force f, turned into landing_pad by roll, pitch and (IMU yaw + o), minus
+gravity, is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o and b are random walks. Without
+an accelerometer a = 0 and the velocity noise is larger (constant velocity).
+
+Measurements: vision gives p and the pad yaw, i.e. o = yaw_vision - yaw_imu; the flow velocity is R^T v + (b, 0) in
+the body frame, R = Rz(yaw_imu + o) Ry(pitch) Rx(roll); the sonar sees p_z / (cos roll cos pitch) over a flat floor.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+P, V, O, B = slice(0, 3), slice(3, 6), 6, slice(7, 9)
+N = 9
+G = 9.80665
+
+
+@dataclass(frozen=True)
+class Attitude:
+    """Roll, pitch and the drone's own yaw (rad) at one instant, from the IMU."""
+
+    roll: float
+    pitch: float
+    yaw: float
+
+    @classmethod
+    def from_quaternion(cls, x: float, y: float, z: float, w: float) -> Attitude:
+        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+        pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        return cls(roll, pitch, yaw)
+
+
+def rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll): body -> landing_pad."""
+    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), \
+        math.sin(yaw)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def transition(x: np.ndarray, dt: float, att: Attitude | None, force: np.ndarray | None,
+               accel_noise: float, offset_noise: float, bias_noise: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Predicted state, its Jacobian F and the process noise Q over dt."""
+    F = np.eye(N)
+    F[P, V] = np.eye(3) * dt
+    x = x.copy()
+    if att is not None and force is not None:
+        turned = rotation(att.roll, att.pitch, att.yaw + x[O]) @ force
+        a = turned - (0.0, 0.0, G)
+        da_do = np.array([-turned[1], turned[0], 0.0])  # d(Rz(yaw) w)/d yaw = z x (Rz w)
+        F[P, O] = 0.5 * dt * dt * da_do
+        F[V, O] = dt * da_do
+    else:
+        a = np.zeros(3)
+    x[P] += x[V] * dt + 0.5 * a * dt * dt
+    x[V] += a * dt
+    q = accel_noise ** 2
+    Q = np.zeros((N, N))
+    Q[P, P] = np.eye(3) * q * dt ** 3 / 3
+    Q[P, V] = Q[V, P] = np.eye(3) * q * dt ** 2 / 2
+    Q[V, V] = np.eye(3) * q * dt
+    Q[O, O] = offset_noise ** 2 * dt
+    Q[B, B] = np.eye(2) * bias_noise ** 2 * dt
+    return x, F, Q
+
+
+def velocity_model(x: np.ndarray, att: Attitude) -> tuple[np.ndarray, np.ndarray]:
+    """Predicted body-frame flow velocity and its Jacobian."""
+    R = rotation(att.roll, att.pitch, att.yaw + x[O])
+    v = x[V]
+    h = R.T @ v
+    h[:2] += x[B]
+    H = np.zeros((3, N))
+    H[:, V] = R.T
+    H[:, O] = R.T @ np.array([v[1], -v[0], 0.0])
+    H[0, 7] = H[1, 8] = 1.0
+    return h, H
+
+
+def sonar_model(x: np.ndarray, att: Attitude) -> tuple[np.ndarray, np.ndarray]:
+    tilt = math.cos(att.roll) * math.cos(att.pitch)
+    H = np.zeros((1, N))
+    H[0, 2] = 1.0 / tilt
+    return np.array([x[2] / tilt]), H
+
+
+def vision_model(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vision measures position and, through the IMU yaw, the yaw offset."""
+    H = np.zeros((4, N))
+    H[0:3, P] = np.eye(3)
+    H[3, O] = 1.0
+    return np.array([x[0], x[1], x[2], x[O]]), H

@@ -1,0 +1,110 @@
+"""The filter on generated flights with exact truth: vision late and dropping out, IMU noise, flow bias, sonar noise."""
+import math
+
+import numpy as np
+import pytest
+
+from landing_ekf import model
+from landing_ekf.filter import FilterConfig, ImuSample, LandingFilter
+from landing_ekf.flights import SensorConfig, approach_flight, cruise_flight, sensor_events
+from landing_ekf.model import Attitude
+from landing_ekf.replay import FilterEstimator, in_view, run
+
+
+def _errors(track):
+    a = track.arrays()
+    return a, np.linalg.norm(a['position'] - a['true_position'], axis=1)
+
+
+def test_approach_with_latency_and_a_dropout():
+    trajectory = approach_flight()
+    config = SensorConfig(dropouts=[(6.0, 8.0)])
+    estimator = FilterEstimator()
+    a, err = _errors(run(estimator, trajectory, sensor_events(trajectory, trajectory.times[-1] + 1, config, seed=1)))
+    seen = in_view(a['t'], config)
+    assert np.sqrt(np.mean(err[seen] ** 2)) < 0.02          # the target: 2 cm RMSE while the marker is seen
+    end = np.searchsorted(a['t'], 8.0) - 1
+    assert err[end] < 0.10                                    # and 10 cm after 2 s without it
+    assert estimator.filter.counters['late'] > 50             # vision really was fused late, at its stamps
+    during = (a['t'] > 6.5) & (a['t'] < 8.0)
+    assert np.all(err[during] < 3 * a['sigma'][during])       # the covariance owns up to the drift
+    assert a['sigma'][end] > 2 * np.median(a['sigma'][seen])
+
+
+def test_drift_over_two_seconds_at_half_a_metre_per_second():
+    trajectory = cruise_flight(speed=0.5)
+    config = SensorConfig(dropouts=[(3.0, 5.0), (11.0, 13.0)])  # mid-leg, where the speed is highest
+    a, err = _errors(run(FilterEstimator(), trajectory, sensor_events(trajectory, 20.0, config, seed=2)))
+    for start, end in config.dropouts:
+        i = np.searchsorted(a['t'], end) - 1
+        speed = np.linalg.norm(a['true_velocity'][(a['t'] >= start) & (a['t'] < end)], axis=1).mean()
+        assert speed > 0.3 and err[i] < 0.10
+
+
+def test_outliers_are_rejected_and_a_real_jump_is_followed():
+    trajectory = cruise_flight(speed=0.3)
+    config = SensorConfig(outliers=[4.0, 8.0])
+    estimator = FilterEstimator()
+    a, err = _errors(run(estimator, trajectory, sensor_events(trajectory, 12.0, config, seed=3)))
+    assert estimator.filter.counters['vision_rejected'] >= 2
+    assert err[a['t'] > 1.0].max() < 0.05                    # the 0.7 m outliers never moved the estimate
+
+    jumped = FilterEstimator(FilterConfig(max_rejections=3))
+    events = sensor_events(trajectory, 12.0, SensorConfig(), seed=4)
+    for e in events:                                          # from 6 s on the pad is 0.5 m away: every fix says so
+        if e.kind == 'vision' and e.stamp > 6.0:
+            e.data = (np.asarray(e.data[0]) + (0.5, 0.0, 0.0), e.data[1], e.data[2])
+    b = run(jumped, trajectory, events).arrays()
+    shifted = b['position'] - b['true_position']
+    assert jumped.filter.counters['vision_forced'] >= 1
+    assert np.abs(shifted[b['t'] > 8.0, 0] - 0.5).max() < 0.05
+
+
+def test_uninitialised_until_vision_and_too_old_measurements_are_counted():
+    f = LandingFilter()
+    f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 0.2), np.array([0.0, 0.0, model.G])))
+    assert f.add_velocity(0.0, (0.1, 0.0, 0.0)) == 'waiting_for_vision' and f.estimate(0.0) is None
+    assert f.add_vision(0.1, (1.0, 2.0, 0.8), 0.5, np.diag([1e-4] * 3 + [1e-3])) == 'initialised'
+    est = f.estimate(0.1)
+    np.testing.assert_allclose(est.position, (1.0, 2.0, 0.8))
+    assert est.yaw == pytest.approx(0.5, abs=1e-9)            # IMU yaw 0.2 + offset 0.3
+    for k in range(1, 60):
+        f.add_velocity(0.1 + 0.02 * k, (0.0, 0.0, 0.0))
+    assert f.add_sonar(0.2, 0.8) == 'too_old' and f.counters['too_old'] == 1
+    assert f.add_sonar(1.2, 9.0) == 'sonar_out_of_range'
+    f.reset()
+    assert not f.initialised
+
+
+@pytest.mark.parametrize('yaw_offset', [0.0, 1.0, -2.5])
+def test_jacobians_match_finite_differences(yaw_offset):
+    rng = np.random.default_rng(0)
+    x = rng.normal(0, 1, model.N)
+    x[model.O] = yaw_offset
+    att = Attitude(0.1, -0.05, 0.4)
+    force = np.array([0.3, -0.2, 9.9])
+
+    def numeric(fun):
+        cols = []
+        for i in range(model.N):
+            dx = np.zeros(model.N)
+            dx[i] = 1e-6
+            cols.append((fun(x + dx) - fun(x - dx)) / 2e-6)
+        return np.column_stack(cols)
+
+    _, F, _ = model.transition(x, 0.05, att, force, 1.0, 0.1, 0.1)
+    np.testing.assert_allclose(F, numeric(lambda s: model.transition(s, 0.05, att, force, 1, .1, .1)[0]), atol=1e-6)
+    _, H = model.velocity_model(x, att)
+    np.testing.assert_allclose(H, numeric(lambda s: model.velocity_model(s, att)[0]), atol=1e-6)
+    _, H = model.sonar_model(x, att)
+    np.testing.assert_allclose(H, numeric(lambda s: model.sonar_model(s, att)[0]), atol=1e-6)
+
+
+def test_attitude_from_quaternion_round_trip():
+    from scipy.spatial.transform import Rotation
+    q = Rotation.from_euler('xyz', (0.1, -0.2, 2.0)).as_quat()
+    att = Attitude.from_quaternion(*q)
+    assert (att.roll, att.pitch, att.yaw) == pytest.approx((0.1, -0.2, 2.0))
+    np.testing.assert_allclose(model.rotation(att.roll, att.pitch, att.yaw), Rotation.from_quat(q).as_matrix(),
+                               atol=1e-12)
+    assert math.isclose(model.wrap(3 * math.pi), math.pi) or math.isclose(model.wrap(3 * math.pi), -math.pi)
