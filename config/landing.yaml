@@ -46,3 +46,25 @@ ardrone_driver:
     angular_velocity_variance: 0.0001
     linear_acceleration_variance: 0.01
     velocity_variance: 0.01
+
+landing_ekf:
+  ros__parameters:
+    rate: 50.0                    # Hz, landing/odom
+    history: 0.5                  # s of measurements kept for late fusion (vision is 75-200 ms late)
+    accel_noise: 0.8              # m/s^2/sqrt(Hz), prediction with the IMU's specific force
+    accel_noise_without_imu: 3.0  # m/s^2/sqrt(Hz), constant velocity when there is no accelerometer
+    offset_noise: 0.01            # rad/sqrt(s), random walk of pad yaw minus IMU yaw
+    bias_noise: 0.01              # m/s/sqrt(s), random walk of the optical-flow bias
+    velocity_noise: 0.05          # m/s, flow velocity x, y
+    vertical_velocity_noise: 0.1  # m/s, flow velocity z
+    sonar_noise: 0.02             # m
+    sonar_min: 0.2                # m
+    sonar_max: 6.0                # m
+    velocity_min_interval: 0.02   # s: fuse the 200 Hz flow velocity at most at 50 Hz
+    gate_probability: 0.95        # Mahalanobis gate (chi-square)
+    max_rejections: 5             # then accept anyway: a real jump is not locked out
+    max_future: 0.2               # s: stamps further ahead than this are rejected
+    use_imu_acceleration: true
+    attitude_variance: 0.0001     # rad^2, roll and pitch in the published pose
+    pad_frame: landing_pad
+    base_frame: base_link

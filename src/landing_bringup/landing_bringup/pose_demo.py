@@ -140,6 +140,7 @@ def _run(args, pad, cameras, children, run_dir: Path) -> int:
         stamp = Time(nanoseconds=t0 + int(frame.time * 1e9)).to_msg()
         frame_id = FRAME_IDS[frame.camera]
         imus.publish(_imu(_noisy_attitude(frame.T_pad_base, np.radians(args.imu_noise_deg), rng), stamp))
+        _spin_for(node, 0.01)  # the IMU sample first: topics are not ordered with each other
         infos.publish(_camera_info(cameras[frame.camera], frame_id, stamp))
         images.publish(_image(gray, frame_id, stamp))
         sent.append((Time.from_msg(stamp).nanoseconds, frame,

@@ -1,0 +1,83 @@
+"""Benchmark of the fusion on generated flights with exact truth: this filter, vision alone and the paper's scheme on
+the same sensor streams. Position and velocity RMSE while the marker is seen, position error at the end of each 2 s
+dropout (the drift), and ms per update of this filter on one core. Vision arrives 100-200 ms late at 15 Hz with
+outliers; the flow velocity carries a bias; IMU and sonar are noisy."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .baselines import PaperScheme, VisionOnly
+from .flights import SensorConfig, approach_flight, cruise_flight, sensor_events
+from .replay import FilterEstimator, in_view, run
+
+ESTIMATORS = {'landing_ekf': FilterEstimator, 'vision alone': VisionOnly, 'paper scheme': PaperScheme}
+
+
+def flights(count: int):
+    """Alternating approaches and cruises at 0.5 m/s, each with two 2 s dropouts and two vision outliers."""
+    for k in range(count):
+        rng = np.random.default_rng(100 + k)
+        if k % 2 == 0:
+            trajectory = approach_flight(speed=0.5)
+            duration = trajectory.times[-1] + 1.0
+            starts = (rng.uniform(4.0, 6.0), rng.uniform(9.0, 11.0))
+        else:
+            trajectory, duration = cruise_flight(speed=0.5), 20.0
+            starts = (3.0 + 8 * rng.integers(0, 2), 11.0)
+        config = SensorConfig(dropouts=[(s, s + 2.0) for s in starts],
+                              outliers=[float(rng.uniform(2.0, duration - 1.0)) for _ in range(2)],
+                              flow_bias=tuple(rng.uniform(-0.08, 0.08, 2)), yaw_offset=float(rng.uniform(-3, 3)))
+        yield trajectory, duration, config, k
+
+
+def evaluate(count: int) -> dict:
+    results = {name: {'position_sq': [], 'velocity_sq': [], 'drift': [], 'seconds': 0.0, 'updates': 0}
+               for name in ESTIMATORS}
+    for trajectory, duration, config, seed in flights(count):
+        events = sensor_events(trajectory, duration, config, seed=seed)
+        for name, make in ESTIMATORS.items():
+            track = run(make(), trajectory, events)
+            a = track.arrays()
+            err = np.linalg.norm(a['position'] - a['true_position'], axis=1)
+            verr = np.linalg.norm(a['velocity'] - a['true_velocity'], axis=1)
+            seen = in_view(a['t'], config)
+            r = results[name]
+            r['position_sq'] += list(err[seen] ** 2)
+            r['velocity_sq'] += list(verr[seen] ** 2)
+            r['drift'] += [float(err[np.searchsorted(a['t'], end) - 1]) for _, end in config.dropouts]
+            r['seconds'] += track.seconds
+            r['updates'] += track.updates
+    return {name: {'position_rmse_m': float(np.sqrt(np.mean(r['position_sq']))),
+                   'velocity_rmse_mps': float(np.sqrt(np.mean(r['velocity_sq']))),
+                   'drift_mean_m': float(np.mean(r['drift'])), 'drift_max_m': float(np.max(r['drift'])),
+                   'ms_per_update': 1000 * r['seconds'] / max(r['updates'], 1)}
+            for name, r in results.items()}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument('--flights', type=int, default=10)
+    parser.add_argument('--out', default='runs/bench_ekf.json')
+    args = parser.parse_args(argv)
+    results = evaluate(args.flights)
+    print(f'{"estimator":14} {"pos RMSE (seen)":>16} {"vel RMSE":>9} {"drift 2 s mean":>15} {"max":>7} {"ms/update":>10}')
+    for name, r in results.items():
+        print(f'{name:14} {100 * r["position_rmse_m"]:13.2f} cm {r["velocity_rmse_mps"]:7.3f}/s '
+              f'{100 * r["drift_mean_m"]:12.1f} cm {100 * r["drift_max_m"]:5.1f}cm {r["ms_per_update"]:10.3f}')
+    ours, paper = results['landing_ekf'], results['paper scheme']
+    print(f'\nposition RMSE: {paper["position_rmse_m"] / ours["position_rmse_m"]:.1f}x better than the paper\'s scheme;'
+          f' drift after 2 s: {paper["drift_mean_m"] / ours["drift_mean_m"]:.1f}x smaller')
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({'results': results, 'arguments': vars(args)}, indent=1))
+    print(f'written {out}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,180 @@
+"""The node over real DDS: a generated flight published in real time by synthetic publishers, odometry checked."""
+import math
+import os
+import threading
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from rclpy.time import Time
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import Imu, Range
+from std_srvs.srv import Trigger
+
+from landing_ekf.flights import SensorConfig, cruise_flight, sensor_events
+from landing_ekf.model import rotation
+from landing_ekf.node import LandingEkfNode
+
+
+@pytest.fixture
+def graph():
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=1 + (os.getpid() * 3) % 100)
+    node = LandingEkfNode(context=context)
+    peer = rclpy.create_node('peer', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(peer)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    yield node, peer
+    executor.shutdown()
+    thread.join(timeout=5)
+    node.destroy_node()
+    peer.destroy_node()
+    rclpy.try_shutdown(context=context)
+
+
+def _stamp(t):
+    return Time(nanoseconds=int(t * 1e9)).to_msg()
+
+
+def _publishers(peer):
+    return {
+        'vision': peer.create_publisher(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', 10),
+        'imu': peer.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data),
+        'velocity': peer.create_publisher(TwistStamped, 'ardrone/velocity', qos_profile_sensor_data),
+        'sonar': peer.create_publisher(Range, 'ardrone/sonar', qos_profile_sensor_data),
+    }
+
+
+def _message(event, t0):
+    stamp = _stamp(t0 + event.stamp)
+    if event.kind == 'imu':
+        (roll, pitch, yaw), force = event.data
+        msg = Imu()
+        msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = \
+            Rotation.from_matrix(rotation(roll, pitch, yaw)).as_quat()
+        msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = (float(v) for v in force)
+    elif event.kind == 'velocity':
+        msg = TwistStamped()
+        msg.twist.linear.x, msg.twist.linear.y, msg.twist.linear.z = (float(v) for v in event.data[0])
+    elif event.kind == 'sonar':
+        msg = Range(min_range=0.2, max_range=6.0, range=float(event.data[0]))
+    else:
+        position, yaw, cov4 = event.data
+        msg = PoseWithCovarianceStamped()
+        msg.header.frame_id = 'landing_pad'
+        p = msg.pose.pose
+        p.position.x, p.position.y, p.position.z = (float(v) for v in position)
+        p.orientation.z, p.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        cov = np.zeros((6, 6))
+        idx = [0, 1, 2, 5]
+        cov[np.ix_(idx, idx)] = cov4
+        cov[3, 3] = cov[4, 4] = 1e-4
+        msg.pose.covariance = [float(v) for v in cov.reshape(-1)]
+    msg.header.stamp = stamp
+    return msg
+
+
+def test_live_flight_gives_odometry_close_to_the_truth(graph):
+    node, peer = graph
+    pubs = _publishers(peer)
+    odom = []
+    peer.create_subscription(Odometry, 'landing/odom', odom.append, 50)
+    end = time.monotonic() + 10
+    while pubs['vision'].get_subscription_count() == 0 and time.monotonic() < end:
+        time.sleep(0.05)
+    trajectory = cruise_flight(speed=0.5)
+    config = SensorConfig(imu_rate=100.0, flow_rate=100.0, dropouts=[(3.0, 4.5)])
+    events = sensor_events(trajectory, 6.0, config, seed=5)
+    t0 = node.get_clock().now().nanoseconds * 1e-9 + 0.5
+    wall0 = time.monotonic() + 0.5
+    for event in events:
+        delay = wall0 + event.arrival - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        pubs[event.kind].publish(_message(event, t0))
+        if event.arrival < 0.05:
+            assert not odom  # nothing before the first vision fix
+    time.sleep(0.3)
+    assert len(odom) > 200  # 50 Hz over about 5.5 s
+    stamps = np.array([Time.from_msg(m.header.stamp).nanoseconds * 1e-9 for m in odom]) - t0
+    assert np.all(np.diff(stamps) > 0) and all(m.header.frame_id == 'landing_pad' and m.child_frame_id == 'base_link'
+                                               for m in odom)
+    errors = []
+    for m, t in zip(odom, stamps):
+        if t > 1.0:
+            p = m.pose.pose.position
+            errors.append(np.linalg.norm(np.array([p.x, p.y, p.z]) - trajectory(t)[0]))
+    assert np.sqrt(np.mean(np.square(errors))) < 0.03 and max(errors) < 0.10
+    cov = np.array(odom[-1].pose.covariance).reshape(6, 6)
+    assert np.allclose(cov, cov.T) and np.all(np.linalg.eigvalsh(cov) > 0)
+    assert node.counters['vision_fused'] > 20 and node.counters['velocity_fused'] > 100
+
+    reset = peer.create_client(Trigger, 'landing_ekf/reset')
+    assert reset.wait_for_service(timeout_sec=5)
+    future = reset.call_async(Trigger.Request())
+    end = time.monotonic() + 5
+    while not future.done() and time.monotonic() < end:
+        time.sleep(0.02)
+    count = len(odom)
+    time.sleep(0.3)
+    assert future.result().success and len(odom) <= count + 1  # no odometry until vision comes back
+
+
+def test_bad_messages_are_rejected_counted_and_survived(graph):
+    node, peer = graph
+    pubs = _publishers(peer)
+    end = time.monotonic() + 10
+    while pubs['vision'].get_subscription_count() == 0 and time.monotonic() < end:
+        time.sleep(0.05)
+    now = node.get_clock().now().nanoseconds * 1e-9
+
+    def pose(stamp=now, x=0.0, cov=np.eye(6) * 1e-4):
+        msg = PoseWithCovarianceStamped()
+        msg.header.frame_id, msg.header.stamp = 'landing_pad', _stamp(stamp)
+        msg.pose.pose.position.x, msg.pose.pose.orientation.w = x, 1.0
+        msg.pose.covariance = [float(v) for v in cov.reshape(-1)]
+        return msg
+
+    skew = np.eye(6) * 1e-4
+    skew[0, 1] = 1e-3
+    velocity = TwistStamped()
+    velocity.header.stamp = _stamp(now)
+    velocity.twist.linear.x = math.inf
+    sonar = Range(min_range=0.2, max_range=6.0, range=9.0)
+    sonar.header.stamp = _stamp(now)
+    bad = [('vision', pose(x=math.nan)), ('vision', pose(cov=skew)), ('vision', pose(cov=-np.eye(6))),
+           ('vision', pose(stamp=now + 10.0)), ('sonar', sonar), ('velocity', velocity)]
+    for kind, msg in bad:
+        pubs[kind].publish(msg)
+        time.sleep(0.05)
+    end = time.monotonic() + 5
+    while sum(n for k, n in node.counters.items() if 'rejected' in k or 'outside' in k) < 6 and \
+            time.monotonic() < end:
+        time.sleep(0.05)
+    reasons = ' '.join(node.counters)
+    for text in ('NaN or inf in the pose', 'not symmetric', 'not positive definite', 'in the future',
+                 'outside the sensor', 'velocity: NaN or inf'):
+        assert text in reasons, reasons
+    assert not node.filter.initialised  # nothing bad initialised it
+    pubs['vision'].publish(pose(stamp=node.get_clock().now().nanoseconds * 1e-9))
+    end = time.monotonic() + 5
+    while not node.filter.initialised and time.monotonic() < end:
+        time.sleep(0.05)
+    assert node.filter.initialised
+
+
+def test_bad_parameters_stop_the_node(graph):
+    node, peer = graph
+    with pytest.raises(rclpy.exceptions.InvalidParameterValueException, match='history'):
+        LandingEkfNode(context=node.context, parameter_overrides=[Parameter('history', value=0.1)])
+    with pytest.raises(rclpy.exceptions.ParameterException, match='sonar_min'):
+        LandingEkfNode(context=node.context, parameter_overrides=[Parameter('sonar_min', value=7.0)])
