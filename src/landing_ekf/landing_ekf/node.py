@@ -15,6 +15,8 @@ import rclpy
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import JumpThreshold
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -67,6 +69,10 @@ class LandingEkfNode(Node):
         self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, qos_profile_sensor_data)
         self.create_service(Trigger, 'landing_ekf/reset', self.on_reset)
         self.create_timer(1.0 / p['rate'], self.publish)
+        # A replayed bag that loops sends the clock back: the history no longer applies.
+        self._jump_handle = self.get_clock().create_jump_callback(
+            JumpThreshold(min_forward=None, min_backward=Duration(seconds=-1.0), on_clock_change=True),
+            post_callback=lambda jump: self._time_jumped(-jump.delta.nanoseconds * 1e-9))
 
     def _declare_parameters(self) -> dict:
         defaults = FilterConfig()
@@ -114,10 +120,14 @@ class LandingEkfNode(Node):
 
     def _check_clock(self, now: float) -> None:
         if self._last_now is not None and now < self._last_now - 1.0:
-            self.get_logger().warning(f'time jumped back {self._last_now - now:.1f} s (a replay looping?): reset')
-            self.filter.reset()
-            self.counters['time_jumps'] += 1
+            self._time_jumped(self._last_now - now)
         self._last_now = now
+
+    def _time_jumped(self, back: float) -> None:
+        self.get_logger().warning(f'time jumped back {back:.1f} s (a replay looping?): filter reset')
+        self.filter.reset()
+        self.counters['time_jumps'] += 1
+        self._last_now = None
 
     # Inputs -------------------------------------------------------------------------------------------------------
 

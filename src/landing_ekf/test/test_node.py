@@ -178,3 +178,32 @@ def test_bad_parameters_stop_the_node(graph):
         LandingEkfNode(context=node.context, parameter_overrides=[Parameter('history', value=0.1)])
     with pytest.raises(rclpy.exceptions.ParameterException, match='sonar_min'):
         LandingEkfNode(context=node.context, parameter_overrides=[Parameter('sonar_min', value=7.0)])
+
+
+def test_time_running_backwards_resets_the_filter(graph):
+    from rosgraph_msgs.msg import Clock
+    node, peer = graph
+    sim = LandingEkfNode(context=node.context, parameter_overrides=[Parameter('use_sim_time', value=True)])
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(sim)
+    clock = peer.create_publisher(Clock, '/clock', 10)
+    vision = peer.create_publisher(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', 10)
+
+    def tick(seconds, until):
+        end = time.monotonic() + 5
+        while time.monotonic() < end and not until():
+            clock.publish(Clock(clock=_stamp(seconds)))
+            executor.spin_once(timeout_sec=0.05)
+        return until()
+
+    assert tick(100.0, lambda: abs(sim.get_clock().now().nanoseconds * 1e-9 - 100.0) < 1e-6)
+    fix = PoseWithCovarianceStamped()
+    fix.header.frame_id, fix.header.stamp = 'landing_pad', _stamp(100.0)
+    fix.pose.pose.orientation.w = 1.0
+    fix.pose.covariance = [float(v) for v in (np.eye(6) * 1e-4).reshape(-1)]
+    vision.publish(fix)
+    assert tick(100.0, lambda: sim.filter.initialised)
+    assert tick(50.0, lambda: sim.counters['time_jumps'] == 1)  # a replay looped back
+    assert not sim.filter.initialised
+    executor.remove_node(sim)
+    sim.destroy_node()
