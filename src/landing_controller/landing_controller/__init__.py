@@ -1,0 +1,1 @@
+"""Landing state machine and guidance. Only node.py imports rclpy."""

@@ -1,0 +1,140 @@
+"""The controller in a closed loop with the AR.Drone motion model (ardrone_sim.motion), in process, without ROS.
+
+Between them stands a stand-in for the vision + fusion chain: while the active camera sees the pad (the front
+camera's field of view and range, the bottom camera's footprint, both from the reference's geometry) the estimate
+is the truth plus centimetre noise; while it does not (the blind stretch, an occlusion, a camera pointing elsewhere)
+its error random-walks and drifts as landing_ekf's does on the flow velocity (bench_ekf), and its sigma grows to say
+so. The estimate reaches the controller `latency` late, and the controller runs at `rate` Hz.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from ardrone_sim.motion import MotionModel
+
+from .phases import ControllerConfig, Estimate, LandingController
+
+
+@dataclass
+class Scenario:
+    start: tuple = (-2.3, -1.5, 0.75)
+    yaw: float = 0.58                  # rad; the paper's drone faces the pad
+    landed_start: bool = False
+    occlusions: list = field(default_factory=list)   # [(start, end)] of seconds without vision
+    emergency_at: float | None = None
+    disconnect: tuple | None = None    # (start, end) of a lost link
+    battery_drop_at: float | None = None
+    vision_sigma: float = 0.006        # m
+    drift_rate: float = 0.012          # m/s of estimate drift without vision
+    walk: float = 0.01                 # m/sqrt(s)
+    latency: float = 0.04              # s, odom to controller
+    duration: float = 40.0
+    seed: int = 0
+
+
+@dataclass
+class Outcome:
+    landed: bool
+    error: float | None                # m, touchdown point to the pad centre
+    time: float | None                 # s, start to touchdown
+    phases: list
+    unsafe: bool                       # touched down more than 0.25 m off, or hit the ground while not landing
+    aborted: bool
+    max_tilt_command: float
+
+
+def front_sees(rel_body: np.ndarray) -> bool:
+    """The pad (body-frame offset from the front camera) is in the front camera's view and close enough."""
+    x, y, z = rel_body
+    if x <= 0.05:
+        return False
+    below = math.degrees(math.atan2(-z, x))
+    side = math.degrees(math.atan2(abs(y), x))
+    return -10.0 < below < 30.0 and side < 35.0 and np.linalg.norm(rel_body) < 3.5
+
+
+def bottom_sees(rel_body: np.ndarray) -> bool:
+    """Within the bottom camera's footprint (17 deg ahead, 11 behind, 24 to each side) and not too close."""
+    x, y, z = rel_body
+    h = -z
+    if h < 0.12:
+        return False
+    return -math.tan(math.radians(11)) * h < x < math.tan(math.radians(17)) * h and abs(y) < math.tan(
+        math.radians(24)) * h
+
+
+def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), rate: float = 25.0,
+             physics_rate: float = 100.0) -> Outcome:
+    rng = np.random.default_rng(scenario.seed)
+    model = MotionModel(start=(0.0, 0.0, 0.0) if scenario.landed_start else scenario.start, yaw=scenario.yaw)
+    if scenario.landed_start:
+        model.state.position[:2] = scenario.start[:2]
+    controller = LandingController(config)
+    controller.start()
+    camera, takeoff, pcmd = 'front', not scenario.landed_start, None
+    error, drift = rng.normal(0, scenario.vision_sigma, 3), np.zeros(3)
+    sigma, seen_ever, estimate, lost_for, sigma_seen = 0.5, False, None, 0.0, 0.01
+    queue: list[tuple[float, Estimate]] = []
+    dt, steps_per_control = 1.0 / physics_rate, int(round(physics_rate / rate))
+    max_tilt, touchdown_t = 0.0, None
+    for k in range(int(scenario.duration * physics_rate)):
+        t = k * dt
+        s = model.state
+        if k % steps_per_control == 0:
+            yaw = -s.psi
+            c, sn = math.cos(yaw), math.sin(yaw)
+            rel = -s.position
+            rel_body = np.array([c * rel[0] + sn * rel[1], -sn * rel[0] + c * rel[1], rel[2]])
+            occluded = any(a <= t < b for a, b in scenario.occlusions)
+            visible = not occluded and (front_sees(rel_body - (0.21, 0, 0)) if camera == 'front'
+                                        else bottom_sees(rel_body))
+            ctl_dt = 1.0 / rate
+            if visible:
+                seen_ever = True
+                error = 0.6 * error + 0.4 * rng.normal(0, scenario.vision_sigma * (1 + np.linalg.norm(rel)), 3)
+                sigma = sigma_seen = scenario.vision_sigma * (1 + np.linalg.norm(rel)) * 1.5
+                lost_for = 0.0
+                drift = rng.normal(0, 1, 3) * np.array([1, 1, 0.3])
+                drift *= scenario.drift_rate / max(np.linalg.norm(drift), 1e-9)
+            elif seen_ever:
+                lost_for += ctl_dt
+                error = error + drift * ctl_dt + rng.normal(0, scenario.walk * math.sqrt(ctl_dt), 3)
+                sigma = math.sqrt(sigma_seen ** 2 + scenario.walk ** 2 * lost_for +
+                                  (1.5 * scenario.drift_rate * lost_for) ** 2)
+            velocity = s.velocity + rng.normal(0, 0.02, 3)
+            if seen_ever:
+                queue.append((t + scenario.latency, Estimate(t, s.position + error, velocity, -s.psi +
+                                                             rng.normal(0, 0.01), sigma)))
+            while queue and queue[0][0] <= t:
+                estimate = queue.pop(0)[1]
+            link_down = scenario.disconnect is not None and scenario.disconnect[0] <= t < scenario.disconnect[1]
+            drone_state = 'disconnected' if link_down else ('emergency' if s.mode == 'emergency' else s.mode)
+            battery = 0.1 if scenario.battery_drop_at is not None and t >= scenario.battery_drop_at else 0.8
+            decision = controller.step(t, estimate, drone_state, battery)
+            for action in decision.actions:
+                if action == 'takeoff':
+                    takeoff = True
+                elif action == 'land':
+                    takeoff = False
+                elif action.startswith('camera_'):
+                    camera = action.split('_')[1]
+            cmd = decision.command
+            max_tilt = max(max_tilt, abs(cmd.forward), abs(cmd.left))
+            pcmd = None if cmd.is_hover or link_down else (1, -cmd.left, -cmd.forward, cmd.up, -cmd.turn_left)
+            if scenario.emergency_at is not None and t >= scenario.emergency_at and s.mode != 'emergency':
+                model.emergency()
+            if controller.phase in ('landed', 'aborted') and s.mode == 'landed':
+                break
+        was_flying = s.mode in ('flying', 'hovering', 'landing')
+        model.step(dt, takeoff, pcmd)
+        if was_flying and model.state.mode == 'landed' and touchdown_t is None:
+            touchdown_t = t
+    s = model.state
+    landed = controller.phase == 'landed'
+    err = float(np.linalg.norm(s.position[:2])) if s.mode == 'landed' else None
+    unsafe = s.mode == 'landed' and controller.phase not in ('landed', 'aborted', 'touchdown') or (
+        landed and err is not None and err > 0.25)
+    return Outcome(landed, err, touchdown_t, controller.history, bool(unsafe),
+                   controller.phase == 'aborted', max_tilt)

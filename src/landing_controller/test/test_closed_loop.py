@@ -1,0 +1,86 @@
+"""The controller against the AR.Drone motion model in a closed loop: landings from many starts, and every abort and
+retry path taken at least once."""
+import math
+
+import numpy as np
+import pytest
+
+from landing_controller.closed_loop import Scenario, simulate
+from landing_controller.phases import ControllerConfig
+
+
+def _phases(outcome):
+    return [p for _, p, _ in outcome.phases]
+
+
+def test_the_papers_start_lands_within_centimetres():
+    outcome = simulate(Scenario())
+    assert outcome.landed and not outcome.unsafe and outcome.error < 0.03 and outcome.time < 12.0
+    assert _phases(outcome) == ['search', 'approach', 'align', 'descend', 'touchdown', 'landed']
+
+
+@pytest.mark.parametrize('seed', range(12))
+def test_random_starts_any_yaw(seed):
+    """Where a turn with the front camera finds the pad (1.5-3.2 m away, 0.5-0.9 m up), or right above it."""
+    rng = np.random.default_rng(seed)
+    r, bearing = (rng.uniform(1.5, 3.2) if seed % 4 else rng.uniform(0.0, 0.15)), rng.uniform(-math.pi, math.pi)
+    start = (r * math.cos(bearing), r * math.sin(bearing), rng.uniform(0.5, 0.9))
+    outcome = simulate(Scenario(start=start, yaw=rng.uniform(-math.pi, math.pi), seed=seed, duration=60.0))
+    assert outcome.landed and not outcome.unsafe and outcome.error < 0.05, outcome.phases
+
+
+def test_take_off_from_the_ground_first():
+    outcome = simulate(Scenario(start=(-1.5, 0.5, 0.0), yaw=-0.3, landed_start=True, duration=50.0))
+    assert _phases(outcome)[:2] == ['takeoff', 'search'] and outcome.landed and outcome.error < 0.03
+
+
+def test_marker_lost_in_the_descent_holds_climbs_and_retries():
+    nominal = simulate(Scenario())
+    descend_at = next(t for t, p, _ in nominal.phases if p == 'descend')
+    outcome = simulate(Scenario(occlusions=[(descend_at + 0.3, descend_at + 3.5)], drift_rate=0.05))
+    reasons = ' '.join(r for _, _, r in outcome.phases)
+    assert 'marker lost during the descent: retry 1' in reasons and outcome.landed and outcome.error < 0.05
+
+
+def test_too_many_losses_use_up_the_retries_and_the_failsafe_lands():
+    nominal = simulate(Scenario())
+    descend_at = next(t for t, p, _ in nominal.phases if p == 'descend')
+    occlusions = [(descend_at - 0.2 + 4 * k, descend_at + 3.0 + 4 * k) for k in range(12)]
+    outcome = simulate(Scenario(occlusions=occlusions, drift_rate=0.05, duration=60.0),
+                       ControllerConfig(max_retries=1, relocate_timeout=60.0))
+    assert outcome.aborted and 'retries used' in outcome.phases[-1][2] and not outcome.unsafe
+
+
+def test_the_bottom_camera_missing_the_pad_starts_the_relocation_search():
+    outcome = simulate(Scenario(drift_rate=0.35, seed=3, duration=60.0))
+    phases = _phases(outcome)
+    assert 'relocate' in phases and phases[phases.index('relocate') + 1] == 'align'
+    assert outcome.landed and outcome.error < 0.05
+
+
+@pytest.mark.parametrize('scenario, reason', [
+    (Scenario(emergency_at=3.0), 'drone emergency'),
+    (Scenario(disconnect=(3.0, 4.0)), 'drone disconnected'),
+    (Scenario(battery_drop_at=3.0), 'battery low'),
+    (Scenario(start=(-6.0, 0.0, 0.75), yaw=0.0, duration=60.0), 'search timed out'),
+])
+def test_failures_abort(scenario, reason):
+    outcome = simulate(scenario)
+    assert outcome.aborted and reason in outcome.phases[-1][2] and not outcome.landed
+
+
+def test_hover_failsafe_and_abort_on_request():
+    from landing_controller.phases import Estimate, LandingController
+    controller = LandingController(ControllerConfig(failsafe='hover'))
+    controller.start()
+    estimate = Estimate(0.0, np.array([-2.0, 0.0, 0.75]), np.zeros(3), 0.0, 0.01)
+    assert controller.step(0.0, estimate, 'flying').phase == 'approach' or controller.phase == 'approach'
+    moving = controller.step(0.04, estimate, 'flying')
+    assert moving.command.forward > 0.0  # the pad is ahead: forward
+    controller.abort('operator')
+    decision = controller.step(0.08, estimate, 'flying')
+    assert decision.phase == 'aborted' and decision.actions == ['hover'] and decision.command.is_hover
+    stale = LandingController()
+    stale.start()
+    stale.step(0.0, estimate, 'flying')
+    assert stale.step(1.0, estimate, 'flying').command.is_hover  # the estimate is a second old: hover
