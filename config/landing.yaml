@@ -68,3 +68,49 @@ landing_ekf:
     attitude_variance: 0.0001     # rad^2, roll and pitch in the published pose
     pad_frame: landing_pad
     base_frame: base_link
+
+# The landing state machine and its PID guidance (src/landing_controller/landing_controller/phases.py explains each
+# phase; heights and radii in m, speeds in m/s, times in s, gains per m and m/s).
+landing_controller:
+  ros__parameters:
+    rate: 25.0                    # Hz, control loop
+    approach_altitude: 0.75
+    search_altitude: 1.5
+    switch_distance: 0.9
+    acceptance_radius: 0.08
+    retreat_radius: 0.25
+    still_speed: 0.12
+    still_time: 0.4
+    descent_rate: 0.5
+    cutoff_height: 0.22
+    approach_speed: 0.9
+    kp: 1.4
+    ki: 0.15
+    kd: 1.7
+    integral_limit: 0.4
+    max_accel: 1.5
+    kp_z: 1.2
+    kp_yaw: 1.5
+    align_yaw: true
+    search_yaw_rate: 0.6
+    search_bottom_time: 2.0
+    sigma_known: 0.15
+    descend_sigma_max: 0.04
+    lost_sigma: 0.08
+    lost_hold: 1.0
+    max_retries: 3
+    estimate_timeout: 0.3
+    takeoff_timeout: 10.0
+    search_timeout: 45.0
+    approach_timeout: 30.0
+    align_timeout: 20.0
+    relocate_timeout: 20.0
+    descend_timeout: 20.0
+    touchdown_timeout: 6.0
+    battery_min: 0.15
+    failsafe: land
+    command_rate_limit: 4.0
+    euler_angle_max: 0.21   # as the driver sets it
+    control_vz_max: 0.7   # as the driver sets it
+    control_yaw: 1.75   # as the driver sets it
+    c1: 0.58   # as the driver sets it
