@@ -94,6 +94,8 @@ landing_controller:
     align_yaw: true
     search_yaw_rate: 0.6
     search_bottom_time: 2.0
+    search_climb_time: 2.5
+    search_low_altitude: 0.45
     sigma_known: 0.15
     descend_sigma_max: 0.04
     lost_sigma: 0.08
@@ -101,7 +103,7 @@ landing_controller:
     max_retries: 3
     estimate_timeout: 0.3
     takeoff_timeout: 10.0
-    search_timeout: 45.0
+    search_timeout: 60.0
     approach_timeout: 30.0
     align_timeout: 20.0
     relocate_timeout: 20.0

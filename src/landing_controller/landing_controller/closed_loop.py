@@ -112,7 +112,8 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
             link_down = scenario.disconnect is not None and scenario.disconnect[0] <= t < scenario.disconnect[1]
             drone_state = 'disconnected' if link_down else ('emergency' if s.mode == 'emergency' else s.mode)
             battery = 0.1 if scenario.battery_drop_at is not None and t >= scenario.battery_drop_at else 0.8
-            decision = controller.step(t, estimate, drone_state, battery)
+            altitude = s.position[2] + rng.normal(0, 0.01) if s.position[2] > 0.2 else None  # the sonar
+            decision = controller.step(t, estimate, drone_state, battery, altitude)
             for action in decision.actions:
                 if action == 'takeoff':
                     takeoff = True

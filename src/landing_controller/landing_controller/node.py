@@ -1,4 +1,4 @@
-"""ROS 2 node: landing/odom, ardrone/state, ardrone/battery -> cmd_vel, ardrone/takeoff, ardrone/land, the
+"""ROS 2 node: landing/odom, ardrone/state, ardrone/battery, ardrone/sonar -> cmd_vel, ardrone/takeoff, ardrone/land, the
 ardrone/camera service, landing/phase; offers landing/start and landing/abort. All the logic is phases.py's."""
 from __future__ import annotations
 
@@ -14,7 +14,8 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.time import Time
-from sensor_msgs.msg import BatteryState
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import BatteryState, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
@@ -27,7 +28,8 @@ RANGES = {  # parameter: (low, high); every float and int field of ControllerCon
     'still_time': (0.0, 10.0), 'descent_rate': (0.05, 1.5), 'cutoff_height': (0.05, 1.0),
     'approach_speed': (0.1, 3.0), 'kp': (0.0, 20.0), 'ki': (0.0, 10.0), 'kd': (0.0, 20.0),
     'integral_limit': (0.0, 5.0), 'max_accel': (0.1, 10.0), 'kp_z': (0.0, 10.0), 'kp_yaw': (0.0, 10.0),
-    'search_yaw_rate': (0.05, 3.0), 'search_bottom_time': (0.0, 30.0), 'sigma_known': (0.01, 5.0),
+    'search_yaw_rate': (0.05, 3.0), 'search_bottom_time': (0.0, 30.0), 'search_climb_time': (0.0, 30.0),
+    'search_low_altitude': (0.25, 3.0), 'sigma_known': (0.01, 5.0),
     'descend_sigma_max': (0.005, 1.0), 'lost_sigma': (0.01, 5.0), 'lost_hold': (0.0, 30.0),
     'max_retries': (0, 20), 'estimate_timeout': (0.05, 5.0), 'takeoff_timeout': (1.0, 120.0),
     'search_timeout': (1.0, 600.0), 'approach_timeout': (1.0, 600.0), 'align_timeout': (1.0, 600.0),
@@ -62,6 +64,7 @@ class LandingControllerNode(Node):
         self.estimate: Estimate | None = None
         self.drone_state: str | None = None
         self.battery: float | None = None
+        self.altitude: float | None = None
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self.takeoff_pub = self.create_publisher(Empty, 'ardrone/takeoff', 10)
         self.land_pub = self.create_publisher(Empty, 'ardrone/land', 10)
@@ -70,6 +73,7 @@ class LandingControllerNode(Node):
         self.create_subscription(Odometry, 'landing/odom', self.on_odom, 10)
         self.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'drone_state', m.data), 10)
         self.create_subscription(BatteryState, 'ardrone/battery', self.on_battery, 10)
+        self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, qos_profile_sensor_data)
         self.create_service(Trigger, 'landing/start', self.on_start)
         self.create_service(Trigger, 'landing/abort', self.on_abort)
         self.create_timer(1.0 / self.get_parameter('rate').value, self.tick)
@@ -113,6 +117,10 @@ class LandingControllerNode(Node):
         if math.isfinite(msg.percentage):
             self.battery = msg.percentage
 
+    def on_sonar(self, msg: Range) -> None:
+        valid = math.isfinite(msg.range) and msg.min_range <= msg.range <= msg.max_range
+        self.altitude = msg.range if valid else None
+
     def on_start(self, _request, response):
         response.success = self.controller.start()
         response.message = 'landing started' if response.success else f'busy: {self.controller.phase}'
@@ -125,7 +133,7 @@ class LandingControllerNode(Node):
 
     def tick(self) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
-        decision = self.controller.step(now, self.estimate, self.drone_state, self.battery)
+        decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude)
         for action in decision.actions:
             if action == 'takeoff':
                 self.takeoff_pub.publish(Empty())

@@ -3,7 +3,8 @@
   idle --start--> takeoff (if landed) --flying--> search --pad estimated--> approach --close, or the pad leaves the
   front view--> align --centred and still--> descend --below the cut-off height--> touchdown --landed--> landed
 
-- search: the marker was never seen: turn on the spot (and climb to the search height), until the filter has a pad.
+- search: the marker was never seen: at three heights in turn (where it is, low, high), a full turn with the front
+  camera and a look down with the bottom one, until the filter has a pad.
 - approach: front camera; fly to a point above the pad at the approach height, facing it.
 - align: bottom camera; hold above the pad, yaw along the pad's axes if asked; when the estimate says the bottom
   camera should see the pad but its covariance keeps growing (it does not), relocate: climb to the search height,
@@ -61,6 +62,8 @@ class ControllerConfig:
     align_yaw: bool = True
     search_yaw_rate: float = 0.6         # rad/s
     search_bottom_time: float = 2.0      # s of looking down with the bottom camera after each turn
+    search_climb_time: float = 2.5       # s to reach the next search height
+    search_low_altitude: float = 0.45    # m: the second search height (the front camera sees nearer pads)
     sigma_known: float = 0.15            # m: the pad is known when the position sigma is below this
     descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate
     lost_sigma: float = 0.08             # m: the marker counts as lost above this
@@ -68,7 +71,7 @@ class ControllerConfig:
     max_retries: int = 3
     estimate_timeout: float = 0.3        # s
     takeoff_timeout: float = 10.0
-    search_timeout: float = 45.0
+    search_timeout: float = 60.0
     approach_timeout: float = 30.0
     align_timeout: float = 20.0
     relocate_timeout: float = 20.0
@@ -112,6 +115,7 @@ class LandingController:
         self._last_t: float | None = None
         self._dt = 0.0
         self._camera = 'front'
+        self._altitude: float | None = None
 
     # Requests -----------------------------------------------------------------------------------------------------
 
@@ -127,7 +131,9 @@ class LandingController:
     # The loop -----------------------------------------------------------------------------------------------------
 
     def step(self, t: float, estimate: Estimate | None, drone_state: str | None,
-             battery: float | None = None) -> Decision:
+             battery: float | None = None, altitude: float | None = None) -> Decision:
+        """One control tick; altitude is the sonar's (m), used only while searching (no estimate yet)."""
+        self._altitude = altitude
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
         self._dt = dt
@@ -205,15 +211,28 @@ class LandingController:
             return HOVER
         if self._timed_out(t, self.c.search_timeout):
             return HOVER
-        # A full turn with the front camera, then a look straight down with the bottom camera, and again.
+        # At each search height in turn (where it is, low, high; by the sonar): a full turn with the front camera,
+        # then a look straight down with the bottom camera. Low, the front camera sees nearer pads; high, the bottom
+        # camera's footprint is larger.
         turn = 2 * math.pi / self.c.search_yaw_rate
-        camera = 'front' if (t - self.since) % (turn + self.c.search_bottom_time) < turn else 'bottom'
+        stage = turn + self.c.search_bottom_time + self.c.search_climb_time
+        k, into = divmod(t - self.since, stage)
+        height = (None, self.c.search_low_altitude, self.c.search_altitude)[int(k) % 3]
+        climb = 0.0
+        if height is not None and self._altitude is not None:
+            climb = float(np.clip(self.c.kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
+                                  self.c.limits.control_vz_max))
+        if into < self.c.search_climb_time:
+            camera, yaw_rate = self._camera, 0.0
+        elif into < self.c.search_climb_time + turn:
+            camera, yaw_rate = 'front', self.c.search_yaw_rate
+        else:
+            camera, yaw_rate = 'bottom', 0.0
         if camera != self._camera:
             self._camera = camera
             self._actions.append('camera_' + camera)
-        if camera == 'bottom':
-            return HOVER
-        return Command(0.0, 0.0, 0.0, float(np.clip(self.c.search_yaw_rate / self.c.limits.control_yaw, -1, 1)))
+        return Command(0.0, 0.0, float(np.clip(climb / self.c.limits.control_vz_max, -1, 1)),
+                       float(np.clip(yaw_rate / self.c.limits.control_yaw, -1, 1)))
 
     def _approach(self, t, est, drone_state):
         if self._timed_out(t, self.c.approach_timeout) or est is None:
