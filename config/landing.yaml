@@ -61,6 +61,7 @@ landing_ekf:
     sonar_min: 0.2                # m
     sonar_max: 6.0                # m
     velocity_min_interval: 0.02   # s: fuse the 200 Hz flow velocity at most at 50 Hz
+    sonar_min_interval: 0.04      # s: the sonar measures at 25 Hz
     gate_probability: 0.95        # Mahalanobis gate (chi-square)
     max_rejections: 5             # then accept anyway: a real jump is not locked out
     max_future: 0.2               # s: stamps further ahead than this are rejected
@@ -110,6 +111,7 @@ landing_controller:
     descend_timeout: 20.0
     touchdown_timeout: 6.0
     battery_min: 0.15
+    geofence: 5.0
     failsafe: land
     command_rate_limit: 4.0
     euler_angle_max: 0.21   # as the driver sets it

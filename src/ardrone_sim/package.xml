@@ -7,6 +7,8 @@
   <maintainer email="dev@example.com">landing team</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>ardrone_driver</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

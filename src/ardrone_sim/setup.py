@@ -13,6 +13,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/camera', glob('../../config/camera/*.yaml')),
         ('share/' + package_name + '/pads', glob('../../config/pads/*.yaml')),
+        ('share/' + package_name + '/sim', glob('../../config/sim/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -21,5 +22,6 @@ setup(
     description='Simulated AR.Drone 2.0: landing pad rendering with exact ground truth.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': ['ardrone_emulator = ardrone_sim.emulator_main:main']},
+    entry_points={'console_scripts': ['ardrone_emulator = ardrone_sim.emulator_main:main',
+                                      'ardrone_sim_node = ardrone_sim.sim_node:main']},
 )

@@ -12,6 +12,10 @@
   <exec_depend>aruco_pose</exec_depend>
   <exec_depend>ardrone_sim</exec_depend>
   <exec_depend>ardrone_driver</exec_depend>
+  <exec_depend>landing_ekf</exec_depend>
+  <exec_depend>landing_controller</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -9,7 +9,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', ['../../config/fastdds.xml']),
+        ('share/' + package_name + '/config', ['../../config/fastdds.xml', '../../config/landing.yaml']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -20,6 +20,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'land = landing_bringup.land:main',
             'pose_demo = landing_bringup.pose_demo:main',
             'bench_aruco = landing_bringup.bench_aruco:main',
             'bench_dds = landing_bringup.bench_dds:main',

@@ -75,6 +75,7 @@ class ArdroneDriver(Node):
                                             p['bottom_camera_frame']),
         }
         self.camera = 'front'
+        self._switch: tuple[str, int] | None = None
         self.capture_clock = CaptureClock(p['video_min_latency'])
         ids = session_ids()
         self.controller = Controller(ids, p['command_timeout'], p['navdata_timeout'],
@@ -201,11 +202,23 @@ class ArdroneDriver(Node):
         camera = 'bottom' if request.data else 'front'
         with self.link.lock:
             self.controller.configs.put('video:video_channel', 1 if request.data else 0)
-        self.camera = camera
-        self.capture_clock.reset()
-        self.link.video_reset.set()
+            self._switch = (camera, len(self.controller.configs.done))
         response.success, response.message = True, f'switching the stream to the {camera} camera'
         return response
+
+    def _camera_switched(self) -> None:
+        """Relabel the stream once the drone has acknowledged the switch; until then frames are the old camera's."""
+        with self.link.lock:
+            if self._switch is None:
+                return
+            camera, done_before = self._switch
+            acknowledged = 'video:video_channel' in self.controller.configs.done[done_before:]
+            if acknowledged:
+                self._switch = None
+        if acknowledged:
+            self.camera = camera
+            self.capture_clock.reset()
+            self.link.video_reset.set()
 
     def on_flat_trim(self, _request, response):
         with self.link.lock:
@@ -276,6 +289,7 @@ class ArdroneDriver(Node):
             self.get_logger().error(f'frame not published: {type(exc).__name__}: {exc}')
 
     def _publish_frame(self, frame: DecodedFrame, received: float) -> None:
+        self._camera_switched()
         self.counters['frames'] += 1
         now_ns = self.get_clock().now().nanoseconds
         received_ns = now_ns - int((time.monotonic() - received) * 1e9)

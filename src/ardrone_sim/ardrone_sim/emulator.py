@@ -50,6 +50,12 @@ class EmulatorConfig:
     start: tuple = (0.0, 0.0, 0.0)
     start_yaw: float = 0.0
     battery: float = 0.9
+    flow_sigma: float = 0.0             # m/s, optical-flow velocity noise
+    flow_bias: tuple = (0.0, 0.0)       # m/s, body x and y
+    attitude_sigma: float = 0.0         # rad
+    accel_sigma: float = 0.0            # m/s^2
+    sonar_sigma: float = 0.0            # m
+    seed: int = 0
 
 
 class DroneEmulator:
@@ -68,11 +74,12 @@ class DroneEmulator:
         self.settings: dict[str, str] = {'general:navdata_demo': 'TRUE', 'video:video_channel': '0',
                                          'video:video_codec': '129', 'general:navdata_options': '65537'}
         self.received: deque[str] = deque(maxlen=2000)  # every accepted command, for tests
+        self._noise = np.random.default_rng(config.seed)
         self.state_bits = BOOTSTRAP
         self.configured = False
         self.last_sequence = 0
         self.last_command_time = time.monotonic()
-        self.takeoff_bit = False
+        self.takeoff_bit = config.start[2] > 0.0  # a drone that starts in the air flies until told to land
         self.pcmd: tuple | None = None
         self.navdata_client: tuple | None = None
         self.sequence = 0
@@ -236,10 +243,15 @@ class DroneEmulator:
             if not self.configured:
                 return encode(state | BOOTSTRAP, self.sequence, 0, {})
             state |= 0 if full else NAVDATA_DEMO
-            v = self.model.body_velocity() * 1000.0
+            c, noise = self.config, self._noise
+            v = self.model.body_velocity()
+            if s.mode != 'landed':
+                v = v + noise.normal(0, c.flow_sigma, 3) + (c.flow_bias[0], -c.flow_bias[1], 0.0)
+            v = v * 1000.0
+            att = [a + noise.normal(0, c.attitude_sigma) if c.attitude_sigma else a for a in (s.theta, s.phi, s.psi)]
             demo = {'ctrl_state': CTRL_STATES[s.mode] << 16, 'vbat_flying_percentage': int(100 * self.config.battery),
-                    'theta': math.degrees(s.theta) * 1000, 'phi': math.degrees(s.phi) * 1000,
-                    'psi': math.degrees(s.psi) * 1000, 'altitude': int(s.position[2] * 1000), 'vx': v[0], 'vy': v[1],
+                    'theta': math.degrees(att[0]) * 1000, 'phi': math.degrees(att[1]) * 1000,
+                    'psi': math.degrees(att[2]) * 1000, 'altitude': int(s.position[2] * 1000), 'vx': v[0], 'vy': v[1],
                     'vz': v[2]}
             options = {'demo': demo}
             if full:
@@ -248,16 +260,15 @@ class DroneEmulator:
 
     def _full_options(self, s) -> dict:
         now = time.monotonic()
-        # Specific force in the drone's body axes (x forward, y right, z down), in mg: gravity tilted by the attitude.
-        g = 1000.0
-        accs = [g * math.sin(s.theta), -g * math.sin(s.phi) * math.cos(s.theta),
-                -g * math.cos(s.phi) * math.cos(s.theta)]
+        force = self.model.specific_force() + self._noise.normal(0, self.config.accel_sigma, 3)
+        accs = list(force * 1000.0 / 9.80665)  # mg, the drone's body axes
+        sonar = max(0.0, s.position[2] + 0.05 + self._noise.normal(0, self.config.sonar_sigma))  # 5 cm above skids
         seconds = int(now) & 0x7FF
         return {
             'time': {'time': seconds << 21 | int((now % 1) * 1e6) & 0x1FFFFF},
             'raw_measures': {'vbat_raw': int(11000 + 1600 * self.config.battery)},
             'phys_measures': {'phys_accs': accs, 'phys_gyros': [0.0, 0.0, -math.degrees(s.yaw_rate)]},
-            'altitude': {'altitude_vision': int(s.position[2] * 1000), 'altitude_raw': int(s.position[2] * 1000),
+            'altitude': {'altitude_vision': int(s.position[2] * 1000), 'altitude_raw': int(sonar * 1000),
                          'altitude_vz': -s.velocity[2] * 1000},
             'pressure_raw': {'pression_meas': 101325},
             'wifi': {'link_quality': 1},

@@ -38,6 +38,7 @@ class Dynamics:
 class DroneState:
     position: np.ndarray = field(default_factory=lambda: np.zeros(3))
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))   # world frame
+    acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))  # world frame, of the last step
     phi: float = 0.0      # roll, rad (drone sign)
     theta: float = 0.0    # pitch, rad (drone sign)
     psi: float = 0.0      # yaw, rad (drone sign: positive turns right)
@@ -72,6 +73,7 @@ class MotionModel:
                 return
         if not takeoff and s.mode not in ('landing', 'landed'):
             s.mode = 'landing'
+        velocity_before = s.velocity.copy()
         hover = pcmd is None or pcmd[0] == 0 or s.mode in ('taking_off', 'landing')
         roll_cmd, pitch_cmd, gaz_cmd, yaw_cmd = (0.0, 0.0, 0.0, 0.0) if hover else pcmd[1:5]
         c, sn = math.cos(-s.psi), math.sin(-s.psi)           # body-yaw -> world (yaw in ROS sign)
@@ -95,6 +97,7 @@ class MotionModel:
         s.yaw_rate += min(dt / self.dyn.yaw_tau, 1.0) * (float(np.clip(yaw_cmd, -1, 1)) * self.limits.control_yaw
                                                          - s.yaw_rate)
         s.psi = (s.psi + dt * s.yaw_rate + math.pi) % (2 * math.pi) - math.pi
+        s.acceleration = (s.velocity - velocity_before) / dt
         s.position += dt * s.velocity
         if s.position[2] >= self.limits.altitude_max:
             s.position[2] = self.limits.altitude_max
@@ -118,6 +121,7 @@ class MotionModel:
         s = self.state
         s.position[2] = 0.0
         s.velocity[:] = 0.0
+        s.acceleration[:] = 0.0
         s.phi = s.theta = s.yaw_rate = 0.0
         s.mode = 'landed'
 
@@ -136,6 +140,14 @@ class MotionModel:
     def reset_emergency(self) -> None:
         if self.state.mode == 'emergency' and self.state.position[2] <= 0.0:
             self.state.mode = 'landed'
+
+    def specific_force(self) -> np.ndarray:
+        """What the accelerometer reads, in the drone's body axes (x forward, y right, z down), m/s^2."""
+        s = self.state
+        from scipy.spatial.transform import Rotation
+        R = Rotation.from_euler('xyz', (s.phi, -s.theta, -s.psi)).as_matrix()  # REP-103 body -> world
+        f = R.T @ (s.acceleration + (0.0, 0.0, G))
+        return np.array([f[0], -f[1], -f[2]])
 
     def body_velocity(self) -> np.ndarray:
         """Velocity in the drone's yaw frame, drone convention (vx forward, vy right, vz down)... as navdata sends it."""

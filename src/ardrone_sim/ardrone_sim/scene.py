@@ -42,8 +42,11 @@ def _transform(xyz, rpy) -> np.ndarray:
 class CameraScene:
     """frame_source for DroneEmulator: renders channel 0 (front) or 1 (bottom) from the drone's state."""
 
-    def __init__(self, pad, front, bottom, noise: float = 2.0, supersample: int = 1, seed: int = 0):
+    def __init__(self, pad, front, bottom, noise: float = 2.0, supersample: int = 1, seed: int = 0, front_hd=None,
+                 codec=lambda: 129):
         self.renderers = {0: PadRenderer(front, pad, supersample), 1: PadRenderer(bottom, pad, supersample)}
+        self.front_hd = None if front_hd is None else PadRenderer(front_hd, pad, supersample)
+        self.codec = codec  # video:video_codec as the driver configured it: 131 = 720p
         self.mounts = {k: _transform(*v) for k, v in MOUNTS.items()}
         self.noise = noise
         self.rng = np.random.default_rng(seed)
@@ -53,5 +56,8 @@ class CameraScene:
         # Drone conventions -> REP-103: roll = phi, pitch = -theta, yaw = -psi.
         T[:3, :3] = Rotation.from_euler('xyz', (state.phi, -state.theta, -state.psi)).as_matrix()
         T[:3, 3] = state.position + (0.0, 0.0, 0.05)  # the cameras sit 5 cm above the skids
-        gray = self.renderers[channel].render(T @ self.mounts[channel], noise_sigma=self.noise, rng=self.rng)
+        renderer = self.renderers[channel]
+        if channel == 0 and self.front_hd is not None and self.codec() == 131:
+            renderer = self.front_hd
+        gray = renderer.render(T @ self.mounts[channel], noise_sigma=self.noise, rng=self.rng)
         return np.repeat(gray[..., None], 3, axis=2)

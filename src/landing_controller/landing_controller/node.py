@@ -34,7 +34,7 @@ RANGES = {  # parameter: (low, high); every float and int field of ControllerCon
     'max_retries': (0, 20), 'estimate_timeout': (0.05, 5.0), 'takeoff_timeout': (1.0, 120.0),
     'search_timeout': (1.0, 600.0), 'approach_timeout': (1.0, 600.0), 'align_timeout': (1.0, 600.0),
     'relocate_timeout': (1.0, 600.0), 'descend_timeout': (1.0, 600.0), 'touchdown_timeout': (0.5, 60.0),
-    'battery_min': (0.0, 0.9), 'command_rate_limit': (0.1, 100.0),
+    'battery_min': (0.0, 0.9), 'command_rate_limit': (0.1, 100.0), 'geofence': (0.5, 100.0),
 }
 LIMIT_RANGES = {'euler_angle_max': (0.05, 0.52), 'control_vz_max': (0.2, 2.0), 'control_yaw': (0.7, 6.11),
                 'c1': (0.1, 5.0)}

@@ -78,6 +78,7 @@ class ControllerConfig:
     descend_timeout: float = 20.0
     touchdown_timeout: float = 6.0
     battery_min: float = 0.15            # fraction: below, land now
+    geofence: float = 5.0                # m: farther than this from the pad (by the estimate) -> abort
     failsafe: str = 'land'               # land (in place) or hover
     command_rate_limit: float = 4.0      # command fraction per second
     limits: DroneLimits = field(default_factory=DroneLimits)
@@ -140,6 +141,9 @@ class LandingController:
         self._actions = []
         fresh = estimate if estimate is not None and t - estimate.t <= self.c.estimate_timeout else None
         failure = self._failure(drone_state, battery)
+        if fresh is not None and np.linalg.norm(fresh.position[:2]) > self.c.geofence and self.phase in (
+                'approach', 'align', 'relocate', 'descend'):
+            failure = f'{np.linalg.norm(fresh.position[:2]):.1f} m from the pad: outside the geofence'
         if failure and self.phase not in ('idle', 'landed', 'aborted'):
             self._enter('aborted', t, failure)
         elif self._abort_reason and self.phase not in ('idle', 'landed', 'aborted'):

@@ -2,7 +2,7 @@
 
 - VisionOnly: the latest vision fix, held; velocity from the last two fixes.
 - PaperScheme (Fattahi Sani & Karimian 2017): a Kalman filter over [x y z vx vy vz] in the marker frame; the IMU's
-  velocities rotated to the ground frame by roll, pitch and yaw predict the position, the sonar corrects z, and the
+  velocities rotated to the ground frame (by yaw: they are levelled already) predict the position, the sonar corrects z, and the
   vision position replaces the filter's whenever the marker is seen (on arrival: the paper does not model latency).
   Its yaw comes from the IMU turned by the offset seen at the first fix.
 """
@@ -63,7 +63,7 @@ class PaperScheme:
             return
         self._predict(e.arrival)
         a = self.attitude
-        R = rotation(a.roll, a.pitch, a.yaw + self.offset)
+        R = rotation(0.0, 0.0, a.yaw + self.offset)
         if e.kind == 'velocity':
             self.kf.update(R @ np.asarray(e.data[0]))
         else:

@@ -41,6 +41,7 @@ class FilterConfig:
     sonar_min: float = 0.2
     sonar_max: float = 6.0
     velocity_min_interval: float = 0.02  # s: flow velocity is fused at most at 50 Hz (consecutive ones correlate)
+    sonar_min_interval: float = 0.04     # s: the sonar measures at 25 Hz, whatever rate navdata repeats it at
     gate_probability: float = 0.95
     max_rejections: int = 5
     initial_velocity_sigma: float = 0.5
@@ -107,6 +108,7 @@ class LandingFilter:
         self._rejections: Counter = Counter()
         self._order = 0
         self._last_velocity_t = -math.inf
+        self._last_sonar_t = -math.inf
         self._imu_t.clear()
         self._imu.clear()
 
@@ -149,6 +151,9 @@ class LandingFilter:
             return self._count('sonar_out_of_range')
         if not self.initialised:
             return self._count('waiting_for_vision')
+        if t - self._last_sonar_t < self.config.sonar_min_interval:
+            return self._count('sonar_thinned')
+        self._last_sonar_t = t
         return self._add(_Entry(t, self._next(), 'sonar', np.array([distance]), None))
 
     # Output -------------------------------------------------------------------------------------------------------

@@ -103,7 +103,8 @@ def sensor_events(trajectory: Trajectory, duration: float, config: SensorConfig,
                wrap(yaw - config.yaw_offset + rng.normal(0, config.attitude_sigma)))
         events.append(Event(t, t, 'imu', (att, force)))
         if _due(t, config.flow_rate, config.imu_rate):
-            flow = R.T @ v + (*config.flow_bias, 0.0) + rng.normal(0, config.flow_sigma, 3)
+            heading = rotation(0.0, 0.0, yaw)  # the drone reports its velocity levelled, in its heading frame
+            flow = heading.T @ v + (*config.flow_bias, 0.0) + rng.normal(0, config.flow_sigma, 3)
             events.append(Event(t, t, 'velocity', (flow,)))
         if _due(t, config.sonar_rate, config.imu_rate):
             events.append(Event(t, t, 'sonar', (p[2] / (math.cos(roll) * math.cos(pitch)) +

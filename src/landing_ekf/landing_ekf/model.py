@@ -7,8 +7,9 @@ Prediction over dt: the IMU's specific force f, turned into landing_pad by roll,
 gravity, is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o and b are random walks. Without
 an accelerometer a = 0 and the velocity noise is larger (constant velocity).
 
-Measurements: vision gives p and the pad yaw, i.e. o = yaw_vision - yaw_imu; the flow velocity is R^T v + (b, 0) in
-the body frame, R = Rz(yaw_imu + o) Ry(pitch) Rx(roll); the sonar sees p_z / (cos roll cos pitch) over a flat floor.
+Measurements: vision gives p and the pad yaw, i.e. o = yaw_vision - yaw_imu; the flow velocity is Rz^T v + (b, 0) in
+the heading frame, Rz = Rz(yaw_imu + o) (the drone levels its velocity estimate); the sonar sees
+p_z / (cos roll cos pitch) over a flat floor.
 """
 from __future__ import annotations
 
@@ -78,8 +79,9 @@ def transition(x: np.ndarray, dt: float, att: Attitude | None, force: np.ndarray
 
 
 def velocity_model(x: np.ndarray, att: Attitude) -> tuple[np.ndarray, np.ndarray]:
-    """Predicted body-frame flow velocity and its Jacobian."""
-    R = rotation(att.roll, att.pitch, att.yaw + x[O])
+    """Predicted flow velocity and its Jacobian. The AR.Drone reports it in its heading frame (x forward, y left,
+    z up: turned by yaw only, not tilted), as tum_ardrone and the emulator have it."""
+    R = rotation(0.0, 0.0, att.yaw + x[O])
     v = x[V]
     h = R.T @ v
     h[:2] += x[B]

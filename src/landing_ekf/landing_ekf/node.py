@@ -41,6 +41,7 @@ FILTER_PARAMETERS = {  # name: (description, range)
     'sonar_min': ('shortest sonar range used, m', (0.0, 10.0)),
     'sonar_max': ('longest sonar range used, m', (0.1, 20.0)),
     'velocity_min_interval': ('flow velocity fused at most this often, s', (0.0, 1.0)),
+    'sonar_min_interval': ('sonar fused at most this often, s', (0.0, 1.0)),
     'gate_probability': ('chi-square probability of the Mahalanobis gate', (0.5, 0.99999)),
     'max_rejections': ('rejections in a row before a measurement is accepted anyway', (1, 1000)),
 }
@@ -69,6 +70,7 @@ class LandingEkfNode(Node):
         self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, qos_profile_sensor_data)
         self.create_service(Trigger, 'landing_ekf/reset', self.on_reset)
         self.create_timer(1.0 / p['rate'], self.publish)
+        self.create_timer(5.0, lambda: self.get_logger().info(f'counters: {dict(self.filter.counters)}'))
         # A replayed bag that loops sends the clock back: the history no longer applies.
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(seconds=-1.0), on_clock_change=True),

@@ -1,0 +1,15 @@
+# The paper's scenario (Fattahi Sani & Karimian 2017): a 130 mm DICT_ARUCO_ORIGINAL marker, the drone at
+# (-2.3, -1.5, 0.75) m facing it. The front camera needs the 720p stream for this range (run the driver with
+# video_codec:=720p; the orchestrator does).
+pad: paper_130mm.yaml
+start: [-2.3, -1.5, 0.75]
+yaw: 0.58
+video_fps: 15.0
+video_latency: 0.1
+image_noise: 2.0
+flow_sigma: 0.03
+flow_bias: [0.03, -0.02]
+attitude_sigma: 0.002
+accel_sigma: 0.1
+sonar_sigma: 0.01
+seed: 0

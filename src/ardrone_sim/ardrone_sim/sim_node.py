@@ -1,0 +1,91 @@
+"""ROS 2 node of the simulated AR.Drone: the emulated drone on its sockets (the driver talks to it as to a real one),
+its cameras rendering the pad, and the ground truth on sim/ground_truth (for scoring only)."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from ament_index_python.packages import get_package_share_directory
+from nav_msgs.msg import Odometry
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from scipy.spatial.transform import Rotation
+
+from .emulator import DroneEmulator, EmulatorConfig
+from .scenario import ScenarioError, load_scenario
+from .scene import CameraScene, load_camera, load_pad
+
+CAMERA_HEIGHT = 0.05  # m: base_link (and the cameras) above the skids
+
+
+class SimNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__('ardrone_sim', **kwargs)
+        share = Path(get_package_share_directory('ardrone_sim'))
+        path = self.declare_parameter('scenario', str(share / 'sim' / 'paper.yaml')).value
+        host = self.declare_parameter('host', '127.0.0.1').value
+        ports = [self.declare_parameter(n, d).value for n, d in (('at_port', 5556), ('navdata_port', 5554),
+                                                                 ('video_port', 5555))]
+        try:
+            sc = load_scenario(path)
+        except ScenarioError as exc:
+            raise ValueError(f'parameter scenario: {exc}') from exc
+        pad_path = Path(sc.pad) if Path(sc.pad).is_absolute() else share / 'pads' / sc.pad
+        front = load_camera(share / 'camera' / 'ardrone_front.yaml')
+        self.emulator = DroneEmulator(
+            EmulatorConfig(host, *ports, sc.video_fps, sc.video_latency, start=tuple(sc.start),
+                           start_yaw=sc.yaw, flow_sigma=sc.flow_sigma, flow_bias=tuple(sc.flow_bias),
+                           attitude_sigma=sc.attitude_sigma, accel_sigma=sc.accel_sigma, sonar_sigma=sc.sonar_sigma,
+                           seed=sc.seed))
+        self.emulator.frame_source = CameraScene(
+            load_pad(pad_path), front, load_camera(share / 'camera' / 'ardrone_bottom.yaml'), noise=sc.image_noise,
+            seed=sc.seed, front_hd=load_camera(share / 'camera' / 'ardrone_front.yaml', 2.0),
+            codec=lambda: int(self.emulator.settings.get('video:video_codec', '129')))
+        self.truth = self.create_publisher(Odometry, 'sim/ground_truth', 10)
+        self.create_timer(0.02, self.publish_truth)
+        self.emulator.start()
+        self.get_logger().info(f'simulated AR.Drone from {path} on {host}: AT {self.emulator.ports[0]}, navdata '
+                               f'{self.emulator.ports[1]}, video {self.emulator.ports[2]}')
+
+    def publish_truth(self) -> None:
+        with self.emulator.lock:
+            s = self.emulator.model.state
+            position, velocity = s.position.copy(), s.velocity.copy()
+            rpy = (s.phi, -s.theta, -s.psi)
+            mode = s.mode
+        msg = Odometry()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id, msg.child_frame_id = 'landing_pad', 'base_link'
+        p = msg.pose.pose.position
+        p.x, p.y, p.z = float(position[0]), float(position[1]), float(position[2] + CAMERA_HEIGHT)
+        q = Rotation.from_euler('xyz', rpy).as_quat()
+        o = msg.pose.pose.orientation
+        o.x, o.y, o.z, o.w = (float(v) for v in q)
+        body = Rotation.from_euler('xyz', rpy).as_matrix().T @ velocity
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in body)
+        msg.pose.covariance[0] = 0.0 if mode != 'emergency' else math.inf
+        self.truth.publish(msg)
+
+    def destroy_node(self):
+        self.emulator.stop()
+        return super().destroy_node()
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = SimNode()
+    except (ValueError, OSError) as exc:
+        print(f'ardrone_sim: cannot start: {exc}', flush=True)
+        rclpy.try_shutdown()
+        return 2
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,264 @@
+"""The orchestrator: starts the landing graph as separate processes (the simulated drone when no --drone-ip is given,
+the driver, aruco_pose, landing_ekf, landing_controller) with config/landing.yaml, its own ROS_DOMAIN_ID and
+config/fastdds.xml; waits until each is up; starts the landing; shows the phase and the distance to the pad; stops
+everything at the end, on Ctrl-C, or when a node dies. Every run writes a folder: report.json, plots and the logs.
+
+Exit codes: 0 landed, 1 aborted or timed out, 2 could not start, 3 a node died, 130 interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import signal
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+import rclpy
+from ament_index_python.packages import get_package_share_directory
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from rclpy.time import Time
+from std_msgs.msg import Empty, String
+from std_srvs.srv import Trigger
+
+from .processes import ProcessGroup, executable, free_ports, graph_environment
+
+
+def _share(package: str, *parts: str) -> Path:
+    return Path(get_package_share_directory(package), *parts)
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--scenario', default=None, help='simulator scenario YAML (default: the paper\'s)')
+    parser.add_argument('--drone-ip', default=None, help='fly a real AR.Drone at this address instead')
+    parser.add_argument('--params-file', default=None, help='node parameters (default: config/landing.yaml)')
+    parser.add_argument('--timeout', type=float, default=90.0, help='give up after this many seconds')
+    parser.add_argument('--runs-dir', default='runs')
+    parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 42)))
+    parser.add_argument('--no-plots', action='store_true')
+    parser.add_argument('--quiet', action='store_true', help='no progress lines')
+    return parser.parse_args(argv)
+
+
+class Monitor:
+    """This process's node: records phases, estimates, vision, truth and commands; calls landing/start."""
+
+    def __init__(self):
+        self.node = rclpy.create_node('landing_orchestrator')
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': []}
+        self.state = None
+        n = self.node
+        n.create_subscription(String, 'landing/phase', lambda m: self._phase(m.data), 10)
+        n.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'state', m.data), 10)
+        n.create_subscription(Odometry, 'landing/odom', lambda m: self._odometry('odom', m), 10)
+        n.create_subscription(Odometry, 'sim/ground_truth', lambda m: self._odometry('truth', m), 10)
+        n.create_subscription(PoseStamped, 'aruco_pose/pose', lambda m: self._pose('vision', m.pose), 10)
+        n.create_subscription(Twist, 'cmd_vel', lambda m: self.series['cmd'].append(
+            (self.now(), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
+        self.start_client = n.create_client(Trigger, 'landing/start')
+        self.land_pub = n.create_publisher(Empty, 'ardrone/land', 10)
+        self.t0 = time.monotonic()
+
+    def now(self) -> float:
+        return time.monotonic() - self.t0
+
+    def _phase(self, phase: str) -> None:
+        if not self.series['phase'] or self.series['phase'][-1][1] != phase:
+            self.series['phase'].append((self.now(), phase))
+
+    def _pose(self, key: str, pose) -> None:
+        self.series[key].append((self.now(), pose.position.x, pose.position.y, pose.position.z))
+
+    def _odometry(self, key: str, msg: Odometry) -> None:
+        """Position, then yaw, body velocity (x, y) and the position sigma (x), for the report."""
+        p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
+        yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+        sigma = math.sqrt(max(msg.pose.covariance[0], 0.0)) if math.isfinite(msg.pose.covariance[0]) else None
+        self.series[key].append((self.now(), p.x, p.y, p.z, yaw, v.x, v.y, sigma))
+
+    @property
+    def phase(self):
+        return self.series['phase'][-1][1] if self.series['phase'] else None
+
+    def spin(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            rclpy.spin_once(self.node, timeout_sec=max(0.0, end - time.monotonic()))
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    run_dir = Path(args.runs_dir) / datetime.now().strftime('land-%Y%m%d-%H%M%S-%f')
+    real = args.drone_ip is not None
+    try:
+        params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
+        argv_of = _commands(args, params, real)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f'land: {exc}', file=sys.stderr)
+        return 2
+    env = graph_environment(args.domain_id)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'FASTRTPS_DEFAULT_PROFILES_FILE',
+                                            'FASTDDS_DEFAULT_PROFILES_FILE', 'RMW_IMPLEMENTATION')})
+    children = ProcessGroup(run_dir)
+    for label, command in argv_of.items():
+        children.start(label, command, env)
+    rclpy.init()
+    interrupted = []
+    signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
+    monitor = Monitor()
+    try:
+        code, outcome = _fly(args, monitor, children, interrupted, real)
+    finally:
+        if real and monitor.phase not in ('landed', None) and (interrupted or monitor.phase != 'landed'):
+            for _ in range(5):  # a real drone in the air: ask it to land before anything stops
+                monitor.land_pub.publish(Empty())
+                monitor.spin(0.1)
+        children.stop()
+    summary = _report(monitor, outcome, code, args, run_dir)
+    error = summary['landing_error_m']
+    print(f"\n{outcome}" + ('' if error is None else f": {100 * error:.1f} cm from the pad centre in "
+                                                      f"{summary['time_s']} s") + f"\nrun folder: {run_dir}")
+    rclpy.try_shutdown()
+    return code
+
+
+def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
+    ros = ['--ros-args', '--params-file', params]
+    commands = {}
+    if real:
+        driver = ['-p', f'drone_ip:={args.drone_ip}']
+        pad = None
+    else:
+        from ardrone_sim.scenario import load_scenario
+        scenario_path = args.scenario or str(_share('ardrone_sim', 'sim', 'paper.yaml'))
+        scenario = load_scenario(scenario_path)
+        at, nav, video, local = free_ports(4)
+        commands['sim'] = [executable('ardrone_sim', 'ardrone_sim_node'), '--ros-args', '-p',
+                           f'scenario:={scenario_path}', '-p', f'at_port:={at}', '-p', f'navdata_port:={nav}',
+                           '-p', f'video_port:={video}']
+        driver = ['-p', 'drone_ip:=127.0.0.1', '-p', f'at_port:={at}', '-p', f'navdata_port:={nav}',
+                  '-p', f'video_port:={video}', '-p', f'navdata_local_port:={local}']
+        pad = scenario.pad if Path(scenario.pad).is_absolute() else str(_share('ardrone_sim', 'pads', scenario.pad))
+    commands['driver'] = [executable('ardrone_driver', 'ardrone_driver'), *ros, *driver, '-p', 'video_codec:=720p']
+    commands['aruco_pose'] = [executable('aruco_pose', 'aruco_pose_node'), *ros] + (
+        ['-p', f'pad_file:={pad}'] if pad else [])
+    commands['landing_ekf'] = [executable('landing_ekf', 'landing_ekf_node'), *ros]
+    commands['landing_controller'] = [executable('landing_controller', 'landing_controller_node'), *ros]
+    return commands
+
+
+def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: list, real: bool) -> tuple[int, str]:
+    deadline = time.monotonic() + 40.0
+    while not (monitor.start_client.service_is_ready() and monitor.state not in (None, 'disconnected', 'bootstrap')):
+        if children.dead():
+            return 3, _died(children)
+        if interrupted:
+            return 130, 'interrupted'
+        if time.monotonic() > deadline:
+            return 2, f'the graph did not come up in 40 s (drone state: {monitor.state})'
+        monitor.spin(0.1)
+    monitor.spin(1.0)  # the filter and the controller see their first messages
+    future = monitor.start_client.call_async(Trigger.Request())
+    while not future.done():
+        monitor.spin(0.05)
+    if not future.result().success:
+        return 1, f'landing/start refused: {future.result().message}'
+    started = monitor.now()
+    last_print = 0.0
+    while True:
+        monitor.spin(0.05)
+        if children.dead():
+            return 3, _died(children)
+        if interrupted:
+            return 130, 'interrupted'
+        if monitor.phase == 'landed':
+            return 0, 'landed'
+        if monitor.phase == 'aborted':
+            return 1, 'aborted'
+        if monitor.now() - started > args.timeout:
+            return 1, f'timed out after {args.timeout:.0f} s'
+        if not args.quiet and monitor.now() - last_print > 0.5:
+            last_print = monitor.now()
+            print(_progress(monitor, started), flush=True)
+
+
+def _progress(monitor: Monitor, started: float) -> str:
+    source = monitor.series['truth'] or monitor.series['odom']
+    where = ''
+    if source:
+        x, y, z = source[-1][1:4]
+        where = f' {math.hypot(x, y):5.2f} m from the pad at {z:4.2f} m'
+    return f'{monitor.now() - started:5.1f} s {monitor.phase or "-":10}{where}'
+
+
+def _died(children: ProcessGroup) -> str:
+    lines = [f'{label} exited with code {code}: {children.log_tail(label, 3)}' for label, code in
+             children.dead().items()]
+    return 'a node died: ' + '; '.join(lines)
+
+
+def _report(monitor: Monitor, outcome: str, code: int, args, run_dir: Path) -> dict:
+    s = monitor.series
+    phases = s['phase']
+    start = next((t for t, p in phases if p not in ('idle',)), None)
+    end = next((t for t, p in phases if p == 'landed'), None)
+    error = None
+    if code == 0 and s['truth']:
+        x, y = s['truth'][-1][1:3]
+        error = math.hypot(x, y)
+    summary = {'outcome': outcome, 'exit_code': code,
+               'landing_error_m': None if error is None else round(error, 4),
+               'time_s': None if start is None or end is None else round(end - start, 2),
+               'phases': [(round(t, 2), p) for t, p in phases]}
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'series': s, 'arguments': vars(args)}))
+    if not args.no_plots:
+        _plots(s, run_dir)
+    return summary
+
+
+def _plots(s: dict, run_dir: Path) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    for i, axis in enumerate('xyz'):
+        for key, style in (('truth', 'k-'), ('odom', 'b-'), ('vision', 'r.')):
+            if s[key]:
+                axes[i].plot([r[0] for r in s[key]], [r[i + 1] for r in s[key]], style, label=key, markersize=3)
+        axes[i].set_ylabel(f'{axis} (m)')
+        axes[i].grid(True)
+    axes[0].legend(['truth', 'filter', 'vision'])
+    if s['cmd']:
+        for j, name in enumerate(('forward', 'left', 'up', 'turn')):
+            axes[3].plot([r[0] for r in s['cmd']], [r[j + 1] for r in s['cmd']], label=name)
+        axes[3].legend()
+    axes[3].set_ylabel('cmd_vel')
+    axes[3].set_xlabel('time (s)')
+    for t, phase in s['phase']:
+        for axis in axes:
+            axis.axvline(t, color='0.8', linewidth=0.8)
+        axes[0].text(t, axes[0].get_ylim()[1], phase, fontsize=7, rotation=90, va='top')
+    fig.tight_layout()
+    fig.savefig(run_dir / 'xyz.png', dpi=80)
+    fig, ax = plt.subplots(figsize=(6, 6))
+    for key, style in (('truth', 'k-'), ('odom', 'b-'), ('vision', 'r.')):
+        if s[key]:
+            ax.plot([r[1] for r in s[key]], [r[2] for r in s[key]], style, label=key, markersize=3)
+    ax.plot([0], [0], 'gs', markersize=10, label='pad')
+    ax.set_aspect('equal')
+    ax.grid(True)
+    ax.legend()
+    ax.set_xlabel('x (m)')
+    ax.set_ylabel('y (m)')
+    fig.savefig(run_dir / 'top_down.png', dpi=80)
+    plt.close('all')
+
+
+if __name__ == '__main__':
+    sys.exit(main())
