@@ -13,7 +13,8 @@ mkdir -p "$results"
 
 status=0
 colcon --log-base "$ws/log" test --base-paths "$ws/src" --build-base "$ws/build" --install-base "$ws/install" \
-  --metas "$ws/colcon.meta" --return-code-on-test-failure --event-handlers console_direct+ || status=1
+  --metas "$ws/colcon.meta" --executor sequential --return-code-on-test-failure --event-handlers console_direct+ \
+  || status=1
 python -m pytest -p no:cacheprovider -q -W ignore::DeprecationWarning:lark "$ws/test" \
   --junitxml="$results/system_tests.xml" "$@" || status=1
 

@@ -25,6 +25,7 @@ setup(
             'bench_aruco = landing_bringup.bench_aruco:main',
             'bench_dds = landing_bringup.bench_dds:main',
             'bench_driver = landing_bringup.bench_driver:main',
+            'bench_sim = landing_bringup.bench_sim:main',
         ],
     },
 )
