@@ -40,7 +40,7 @@ def test_a_node_killed_mid_run_stops_everything_with_a_report(tmp_path, domain_i
     land = subprocess.Popen([installed('landing_bringup', 'land'), '--timeout', '60', '--runs-dir', str(tmp_path),
                              '--domain-id', str(domain_id), '--no-plots'], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, cwd=WORKSPACE)
-    seen = []
+    seen, children = [], []
     try:
         for line in land.stdout:
             seen.append(line)
@@ -54,6 +54,11 @@ def test_a_node_killed_mid_run_stops_everything_with_a_report(tmp_path, domain_i
     finally:
         if land.poll() is None:
             land.kill()
+        for pid, _ in children + _children(land.pid):  # the graph's processes have sessions of their own
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
     assert land.returncode == 3, output
     assert 'landing_ekf exited with code -9' in output
     summary = json.loads(next(tmp_path.glob('land-*/report.json')).read_text())['summary']

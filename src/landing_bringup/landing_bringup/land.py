@@ -110,6 +110,7 @@ def main(argv=None) -> int:
     rclpy.init()
     interrupted = []
     signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
+    signal.signal(signal.SIGTERM, lambda *_: interrupted.append(True))  # stop the graph, as for Ctrl-C
     monitor = Monitor()
     try:
         code, outcome = _fly(args, monitor, children, interrupted, real)
