@@ -57,7 +57,7 @@ class Monitor:
         n.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'state', m.data), 10)
         n.create_subscription(Odometry, 'landing/odom', lambda m: self._odometry('odom', m), 10)
         n.create_subscription(Odometry, 'sim/ground_truth', lambda m: self._odometry('truth', m), 10)
-        n.create_subscription(PoseStamped, 'aruco_pose/pose', lambda m: self._pose('vision', m.pose), 10)
+        n.create_subscription(PoseStamped, 'aruco_pose/pose', self._vision, 10)
         n.create_subscription(Twist, 'cmd_vel', lambda m: self.series['cmd'].append(
             (self.now(), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
         self.start_client = n.create_client(Trigger, 'landing/start')
@@ -71,8 +71,11 @@ class Monitor:
         if not self.series['phase'] or self.series['phase'][-1][1] != phase:
             self.series['phase'].append((self.now(), phase))
 
-    def _pose(self, key: str, pose) -> None:
-        self.series[key].append((self.now(), pose.position.x, pose.position.y, pose.position.z))
+    def _vision(self, msg: PoseStamped) -> None:
+        """Recorded at the image's capture time, not its (75-200 ms later) arrival."""
+        age = (self.node.get_clock().now() - Time.from_msg(msg.header.stamp)).nanoseconds * 1e-9
+        p = msg.pose.position
+        self.series['vision'].append((self.now() - age, p.x, p.y, p.z))
 
     def _odometry(self, key: str, msg: Odometry) -> None:
         """Position, then yaw, body velocity (x, y) and the position sigma (x), for the report."""
