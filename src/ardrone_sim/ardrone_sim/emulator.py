@@ -7,6 +7,8 @@
   then demo (15 Hz) or full (200 Hz) packets with a correct checksum, to the address the wake-up came from.
 - Video on TCP (video_port): PaVE + H.264 (libx264 through PyAV) from a frame source, delayed by the configured
   latency, with the drone's capture timestamp in each header; `video:video_channel` picks the camera.
+- Disturbances (disturbances.py) on the flight clock, which starts at the first progressive PCMD: gusts into the
+  motion model, occlusions into the frame source (markers=False), navdata dropouts as packets never sent.
 """
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ import struct
 import threading
 import time
 from collections import Counter, deque
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import av
@@ -25,6 +27,7 @@ import numpy as np
 from ardrone_driver.navdata import encode
 from ardrone_driver.video import pack_frame
 
+from .disturbances import Disturbances
 from .motion import Limits, MotionModel
 
 FLY, VIDEO, CONTROL, COMMAND_ACK, NAVDATA_DEMO, BOOTSTRAP = 1 << 0, 1 << 1, 1 << 3, 1 << 6, 1 << 10, 1 << 11
@@ -56,11 +59,12 @@ class EmulatorConfig:
     accel_sigma: float = 0.0            # m/s^2
     sonar_sigma: float = 0.0            # m
     seed: int = 0
+    disturbances: Disturbances = field(default_factory=Disturbances)
 
 
 class DroneEmulator:
-    """Runs the AT, navdata, physics and video threads; frame_source(channel, state) -> RGB image or None, where
-    state is a copy of the motion model's DroneState at capture time."""
+    """Runs the AT, navdata, physics and video threads; frame_source(channel, state, markers) -> RGB image or None,
+    where state is a copy of the motion model's DroneState at capture time and markers is False while occluded."""
 
     def __init__(self, config: EmulatorConfig = EmulatorConfig(),
                  frame_source: Callable[[int, object], np.ndarray | None] | None = None,
@@ -81,6 +85,7 @@ class DroneEmulator:
         self.last_command_time = time.monotonic()
         self.takeoff_bit = config.start[2] > 0.0  # a drone that starts in the air flies until told to land
         self.pcmd: tuple | None = None
+        self.flight_start: float | None = None  # monotonic time of the first progressive PCMD
         self.navdata_client: tuple | None = None
         self.sequence = 0
         self._emergency_edge = False
@@ -166,6 +171,8 @@ class DroneEmulator:
         elif name in ('PCMD', 'PCMD_MAG'):
             flag = int(args[0])
             self.pcmd = (flag, *(_int_float(a) for a in args[1:5])) if flag & 1 else None
+            if self.pcmd and self.flight_start is None:
+                self.flight_start = time.monotonic()
         elif name == 'COMWDG':
             self.state_bits &= ~COM_WATCHDOG
         elif name == 'CTRL' and args and args[0] == '5':
@@ -198,6 +205,10 @@ class DroneEmulator:
 
     # Physics and navdata ------------------------------------------------------------------------------------------
 
+    def flight_time(self) -> float | None:
+        """Seconds since the first progressive PCMD (the disturbances' clock), None before it."""
+        return None if self.flight_start is None else time.monotonic() - self.flight_start
+
     def _physics_loop(self) -> None:
         dt = 1.0 / self.config.physics_rate
         next_step = time.monotonic()
@@ -206,6 +217,7 @@ class DroneEmulator:
                 silent = time.monotonic() - self.last_command_time > 2.0
                 if silent:
                     self.state_bits |= COM_WATCHDOG
+                self.model.wind = self.config.disturbances.wind(self.flight_time())
                 self.model.step(dt, self.takeoff_bit or (silent and self.model.state.mode != 'landed'),
                                 None if silent else self.pcmd)
             next_step += dt
@@ -227,8 +239,12 @@ class DroneEmulator:
                 continue
             full = self.configured and self.settings.get('general:navdata_demo') == 'FALSE'
             next_send = max(next_send + (1 / 200.0 if full else 1 / 15.0), now - 0.05)
+            packet = self.packet(full)
+            if self.config.disturbances.navdata_lost(self.flight_time()):
+                self.stats['navdata_dropped'] += 1
+                continue
             try:
-                self._nav.sendto(self.packet(full), self.navdata_client)
+                self._nav.sendto(packet, self.navdata_client)
                 self.stats['navdata_sent'] += 1
             except OSError:
                 self.stats['navdata_send_errors'] += 1
@@ -301,7 +317,8 @@ class DroneEmulator:
                 wanted = int(self.settings.get('video:video_channel', '0'))
                 with self.lock:
                     state = copy.deepcopy(self.model.state)
-                image = self.frame_source(wanted, state)
+                image = self.frame_source(wanted, state,
+                                          not self.config.disturbances.occluded(wanted, self.flight_time()))
                 if image is not None:
                     if encoder is None or wanted != channel or encoder.width != image.shape[1]:
                         encoder, channel = self._encoder(image.shape[1], image.shape[0]), wanted

@@ -1,5 +1,6 @@
 """AR.Drone 2.0 flight under its own inner controller, as the protocol reference describes it (tum_ardrone's model):
-first-order tilt towards the commanded fraction of euler_angle_max, horizontal speed dv/dt = c1 (c2 sin(tilt) - v),
+first-order tilt towards the commanded fraction of euler_angle_max, horizontal speed dv/dt = c1 (c2 sin(tilt) - v)
+(v relative to the air, so a gust pushes the drone until its controller leans against it),
 vertical speed and yaw rate following their commands, and hover (PCMD flag 0) braking on the drone's own velocity.
 Drone conventions throughout (negative pitch = nose down = forward, negative roll = left); the state is kept in a
 world frame with z up (x forward and y left of the drone's starting heading).
@@ -53,6 +54,7 @@ class MotionModel:
                  yaw: float = 0.0):
         self.limits, self.dyn = limits, dynamics
         self.state = DroneState(position=np.array(start, float), psi=-yaw)
+        self.wind = np.zeros(2)  # m/s, the air's velocity in the world frame: drag pulls the drone towards it
         if start[2] > 0.0:
             self.state.mode = 'hovering'
 
@@ -88,8 +90,10 @@ class MotionModel:
         a = dt / self.dyn.tilt_tau
         s.theta += min(a, 1.0) * (theta_target - s.theta)
         s.phi += min(a, 1.0) * (phi_target - s.phi)
-        acc_forward = self.dyn.c1 * (self.c2 * math.sin(-s.theta) - v_forward)
-        acc_left = self.dyn.c1 * (self.c2 * math.sin(-s.phi) - v_left)
+        air_forward = v_forward - (c * self.wind[0] + sn * self.wind[1])
+        air_left = v_left - (-sn * self.wind[0] + c * self.wind[1])
+        acc_forward = self.dyn.c1 * (self.c2 * math.sin(-s.theta) - air_forward)
+        acc_left = self.dyn.c1 * (self.c2 * math.sin(-s.phi) - air_left)
         s.velocity[0] += dt * (c * acc_forward - sn * acc_left)
         s.velocity[1] += dt * (sn * acc_forward + c * acc_left)
         vz_target = self._vertical_target(gaz_cmd)

@@ -109,14 +109,15 @@ class PadRenderer:
         return np.column_stack([xy, np.ones(len(xy))]).astype(np.float64)
 
     def render(self, T_pad_camera: np.ndarray, noise_sigma: float = 0.0, blur_sigma: float = 0.0,
-               rng: np.random.Generator | None = None) -> np.ndarray:
-        """A mono8 image of the scene seen by an optical frame at pose T_pad_camera (4x4, camera in landing_pad)."""
+               rng: np.random.Generator | None = None, markers: bool = True) -> np.ndarray:
+        """A mono8 image of the scene seen by an optical frame at pose T_pad_camera (4x4, camera in landing_pad);
+        markers=False draws the pad blank, as when something covers its markers."""
         x, y, hits = self.floor_points(T_pad_camera)
         value = self._shade_floor(x, y)
         on_pad = hits & (x >= self._pad_lo[0]) & (x <= self._pad_hi[0]) & (y >= self._pad_lo[1]) & (y <= self._pad_hi[1])
         value[on_pad] = WHITE
         idx = np.flatnonzero(on_pad)
-        for marker in self._markers:
+        for marker in self._markers if markers else ():
             self._shade_marker(marker, x[idx], y[idx], idx, value)
         value[~hits] = SKY
         s = self.supersample

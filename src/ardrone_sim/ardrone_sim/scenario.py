@@ -1,11 +1,13 @@
-"""Simulator scenarios (config/sim/*.yaml): where the drone starts, the pad, noise levels and latencies. An unknown
-key is an error that names it."""
+"""Simulator scenarios (config/sim/*.yaml): where the drone starts, the pad, noise levels, latencies and disturbances
+(gusts, marker occlusions, navdata dropouts: disturbances.py). An unknown key is an error that names it."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import yaml
+
+from .disturbances import DisturbanceError, Disturbances
 
 
 class ScenarioError(ValueError):
@@ -26,6 +28,12 @@ class SimScenario:
     accel_sigma: float = 0.1            # m/s^2
     sonar_sigma: float = 0.01           # m
     seed: int = 0
+    gusts: list = field(default_factory=list)             # [{at: s, duration: s, velocity: [x, y] m/s}]
+    occlusions: list = field(default_factory=list)        # [{at: s, duration: s, camera: front|bottom|both}]
+    navdata_dropouts: list = field(default_factory=list)  # [{at: s, duration: s}]
+
+    def disturbances(self) -> Disturbances:
+        return Disturbances.parse(self.gusts, self.occlusions, self.navdata_dropouts)
 
 
 def load_scenario(path: str | Path) -> SimScenario:
@@ -40,8 +48,17 @@ def load_scenario(path: str | Path) -> SimScenario:
         if key not in known:
             raise ScenarioError(f'{path}: unknown key {key!r} (known: {", ".join(known)})')
     scenario = SimScenario(**data)
+    for f in fields(SimScenario):
+        value = getattr(scenario, f.name)
+        wanted = {'float': (int, float), 'int': int, 'str': str, 'list': list}[f.type]
+        if not isinstance(value, wanted) or isinstance(value, bool):
+            raise ScenarioError(f'{path}: {f.name} must be a {f.type}, not {value!r}')
     if len(scenario.start) != 3 or len(scenario.flow_bias) != 2:
         raise ScenarioError(f'{path}: start needs [x, y, z] and flow_bias [x, y]')
     if scenario.video_fps <= 0 or scenario.video_latency < 0:
         raise ScenarioError(f'{path}: video_fps must be > 0 and video_latency >= 0')
+    try:
+        scenario.disturbances()
+    except DisturbanceError as exc:
+        raise ScenarioError(f'{path}: {exc}') from exc
     return scenario

@@ -40,7 +40,8 @@ def _transform(xyz, rpy) -> np.ndarray:
 
 
 class CameraScene:
-    """frame_source for DroneEmulator: renders channel 0 (front) or 1 (bottom) from the drone's state."""
+    """frame_source for DroneEmulator: renders channel 0 (front) or 1 (bottom) from the drone's state (markers=False:
+    occluded)."""
 
     def __init__(self, pad, front, bottom, noise: float = 2.0, supersample: int = 1, seed: int = 0, front_hd=None,
                  codec=lambda: 129):
@@ -51,7 +52,7 @@ class CameraScene:
         self.noise = noise
         self.rng = np.random.default_rng(seed)
 
-    def __call__(self, channel: int, state) -> np.ndarray | None:
+    def __call__(self, channel: int, state, markers: bool = True) -> np.ndarray | None:
         T = np.eye(4)
         # Drone conventions -> REP-103: roll = phi, pitch = -theta, yaw = -psi.
         T[:3, :3] = Rotation.from_euler('xyz', (state.phi, -state.theta, -state.psi)).as_matrix()
@@ -59,5 +60,5 @@ class CameraScene:
         renderer = self.renderers[channel]
         if channel == 0 and self.front_hd is not None and self.codec() == 131:
             renderer = self.front_hd
-        gray = renderer.render(T @ self.mounts[channel], noise_sigma=self.noise, rng=self.rng)
+        gray = renderer.render(T @ self.mounts[channel], noise_sigma=self.noise, rng=self.rng, markers=markers)
         return np.repeat(gray[..., None], 3, axis=2)

@@ -38,7 +38,7 @@ class SimNode(Node):
             EmulatorConfig(host, *ports, sc.video_fps, sc.video_latency, start=tuple(sc.start),
                            start_yaw=sc.yaw, flow_sigma=sc.flow_sigma, flow_bias=tuple(sc.flow_bias),
                            attitude_sigma=sc.attitude_sigma, accel_sigma=sc.accel_sigma, sonar_sigma=sc.sonar_sigma,
-                           seed=sc.seed))
+                           seed=sc.seed, disturbances=sc.disturbances()))
         self.emulator.frame_source = CameraScene(
             load_pad(pad_path), front, load_camera(share / 'camera' / 'ardrone_bottom.yaml'), noise=sc.image_noise,
             seed=sc.seed, front_hd=load_camera(share / 'camera' / 'ardrone_front.yaml', 2.0),

@@ -1,7 +1,8 @@
 """Benchmark of whole simulated landings through the real graph (simulated drone on its sockets, driver, aruco_pose,
 landing_ekf, landing_controller), one `land` run per trial: the paper's scenario on its own, and randomised starts
-(1.5-4 m from the pad at 0.5-1 m, any yaw, with the paper's noise). Prints a progress bar, a table of success rate,
-landing error, time and time per phase; writes JSON. Each run takes about 20-30 s on two cores."""
+(1.5-4 m from the pad at 0.5-1 m, any yaw, with the paper's noise, a marker occlusion in one camera, and in some
+runs a gust or a navdata dropout). Prints a progress bar, a table of success rate, landing error, time and time per
+phase; writes JSON. Each run takes about 20-30 s on two cores."""
 from __future__ import annotations
 
 import argparse
@@ -29,10 +30,26 @@ def _scenario(k: int, paper: bool, folder: Path) -> Path:
     else:
         r, bearing = rng.uniform(1.5, 4.0), rng.uniform(-math.pi, math.pi)
         data.update(start=[float(r * math.cos(bearing)), float(r * math.sin(bearing)), float(rng.uniform(0.5, 1.0))],
-                    yaw=float(rng.uniform(-math.pi, math.pi)))
+                    yaw=float(rng.uniform(-math.pi, math.pi)), **_disturbances(rng))
     path = folder / f'{"paper" if paper else "random"}_{k}.yaml'
     path.write_text(yaml.safe_dump(data))
     return path
+
+
+def _window(rng: np.random.Generator, shortest: float, longest: float) -> dict:
+    return {'at': float(rng.uniform(0.5, 8.0)), 'duration': float(rng.uniform(shortest, longest))}
+
+
+def _disturbances(rng: np.random.Generator) -> dict:
+    """One occlusion of a camera for 0.3-1 s; a gust of up to 0.3 m/s in half the runs; a dropout in a third."""
+    data = {'occlusions': [{**_window(rng, 0.3, 1.0), 'camera': str(rng.choice(['front', 'bottom']))}]}
+    if rng.random() < 0.5:
+        heading, speed = rng.uniform(-math.pi, math.pi), rng.uniform(0.1, 0.3)
+        data['gusts'] = [{**_window(rng, 1.0, 2.5), 'velocity': [float(speed * math.cos(heading)),
+                                                            float(speed * math.sin(heading))]}]
+    if rng.random() < 1 / 3:
+        data['navdata_dropouts'] = [_window(rng, 0.1, 0.5)]
+    return data
 
 
 def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float) -> dict:

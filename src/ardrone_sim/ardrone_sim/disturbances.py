@@ -1,0 +1,97 @@
+"""What a scenario does to the drone while it flies: gusts of wind, marker occlusion windows and navdata dropouts.
+
+Each is a window of `duration` seconds starting `at` seconds after the flight clock starts: the first progressive
+command (PCMD with the progressive flag) the drone receives, which is when a landing starts moving it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+CAMERAS = ('front', 'bottom', 'both')
+
+
+class DisturbanceError(ValueError):
+    """A disturbance entry that cannot be used; the message names the entry and the key."""
+
+
+@dataclass(frozen=True)
+class Window:
+    at: float
+    duration: float
+
+    def active(self, t: float | None) -> bool:
+        return t is not None and self.at <= t < self.at + self.duration
+
+
+@dataclass(frozen=True)
+class Gust(Window):
+    velocity: tuple = (0.0, 0.0)   # m/s, the air's velocity in the pad's x, y
+
+
+@dataclass(frozen=True)
+class Occlusion(Window):
+    camera: str = 'both'           # front, bottom or both: that camera sees the pad without its markers
+
+
+@dataclass(frozen=True)
+class Dropout(Window):
+    """No navdata packet leaves the drone (as over a lossy link: the sequence numbers still advance)."""
+
+
+def _window(kind: type, name: str, entry, k: int) -> Window:
+    where = f'{name}[{k}]'
+    if not isinstance(entry, dict):
+        raise DisturbanceError(f'{where}: expected a mapping with at and duration')
+    known = [f.name for f in fields(kind)]
+    for key in entry:
+        if key not in known:
+            raise DisturbanceError(f'{where}: unknown key {key!r} (known: {", ".join(known)})')
+    for key in ('at', 'duration'):
+        if not isinstance(entry.get(key), (int, float)) or entry[key] < 0:
+            raise DisturbanceError(f'{where}: {key} must be a number of seconds >= 0')
+    values = dict(entry)
+    if kind is Gust:
+        velocity = values.get('velocity', (0.0, 0.0))
+        if len(velocity) != 2 or not all(isinstance(v, (int, float)) for v in velocity):
+            raise DisturbanceError(f'{where}: velocity needs [x, y] in m/s')
+        values['velocity'] = tuple(float(v) for v in velocity)
+    if kind is Occlusion and values.get('camera', 'both') not in CAMERAS:
+        raise DisturbanceError(f'{where}: camera must be one of {", ".join(CAMERAS)}')
+    return kind(**values)
+
+
+@dataclass
+class Disturbances:
+    gusts: list = field(default_factory=list)
+    occlusions: list = field(default_factory=list)
+    navdata_dropouts: list = field(default_factory=list)
+
+    @classmethod
+    def parse(cls, gusts, occlusions, navdata_dropouts) -> Disturbances:
+        """From the scenario's lists of mappings; raises DisturbanceError naming the bad entry."""
+        lists = {'gusts': (Gust, gusts), 'occlusions': (Occlusion, occlusions),
+                 'navdata_dropouts': (Dropout, navdata_dropouts)}
+        parsed = {}
+        for name, (kind, entries) in lists.items():
+            if not isinstance(entries, list):
+                raise DisturbanceError(f'{name}: expected a list of windows')
+            parsed[name] = [_window(kind, name, e, k) for k, e in enumerate(entries)]
+        return cls(**parsed)
+
+    def wind(self, t: float | None) -> np.ndarray:
+        """The air's velocity (x, y) at flight time t: the sum of the active gusts."""
+        total = np.zeros(2)
+        for gust in self.gusts:
+            if gust.active(t):
+                total += gust.velocity
+        return total
+
+    def occluded(self, channel: int, t: float | None) -> bool:
+        """Whether camera channel (0 front, 1 bottom) sees the markers hidden at flight time t."""
+        camera = ('front', 'bottom')[channel]
+        return any(o.active(t) and o.camera in (camera, 'both') for o in self.occlusions)
+
+    def navdata_lost(self, t: float | None) -> bool:
+        return any(d.active(t) for d in self.navdata_dropouts)

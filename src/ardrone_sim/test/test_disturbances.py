@@ -1,0 +1,98 @@
+"""Scenario disturbances: parsed and validated by name, and felt by the emulated drone on its flight clock."""
+import socket
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from ardrone_driver.at_commands import CommandSequencer
+
+from ardrone_sim.disturbances import Disturbances, Dropout, Gust, Occlusion
+from ardrone_sim.emulator import DroneEmulator, EmulatorConfig
+from ardrone_sim.motion import MotionModel
+from ardrone_sim.scenario import ScenarioError, load_scenario
+
+CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'sim'
+
+
+def test_the_shipped_scenarios_load_with_their_disturbances():
+    for path in sorted(CONFIG.glob('*.yaml')):
+        load_scenario(path).disturbances()
+    gusty = load_scenario(CONFIG / 'paper_disturbed.yaml').disturbances()
+    assert gusty.gusts and gusty.occlusions and gusty.navdata_dropouts
+
+
+@pytest.mark.parametrize('text, named', [
+    ('gusts: [{at: 1, duration: 2, speed: [1, 0]}]', "gusts[0]: unknown key 'speed'"),
+    ('gusts: [{at: 1, duration: 2, velocity: [1]}]', 'gusts[0]: velocity'),
+    ('occlusions: [{at: 1, duration: 2}, {at: -1, duration: 1}]', 'occlusions[1]: at'),
+    ('occlusions: [{at: 1, duration: 2, camera: left}]', 'occlusions[0]: camera'),
+    ('navdata_dropouts: {at: 1, duration: 2}', 'navdata_dropouts must be a list'),
+    ('navdata_dropout: []', "unknown key 'navdata_dropout'"),
+    ('video_fps: fast', 'video_fps must be a float'),
+])
+def test_bad_disturbances_are_named(tmp_path, text, named):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(text + '\n')
+    with pytest.raises(ScenarioError, match=named.replace('[', r'\[').replace(']', r'\]')):
+        load_scenario(path)
+
+
+def test_windows_and_their_sum():
+    d = Disturbances([Gust(1.0, 2.0, (0.5, 0.0)), Gust(2.0, 2.0, (0.0, -0.3))],
+                     [Occlusion(1.0, 1.0, 'bottom')], [Dropout(5.0, 0.5)])
+    assert np.allclose(d.wind(None), 0) and np.allclose(d.wind(0.5), 0)
+    assert np.allclose(d.wind(2.5), (0.5, -0.3)) and np.allclose(d.wind(3.5), (0.0, -0.3))
+    assert d.occluded(1, 1.5) and not d.occluded(0, 1.5) and not d.occluded(1, 2.0)
+    assert d.navdata_lost(5.2) and not d.navdata_lost(5.5)
+
+
+def test_a_gust_pushes_a_hovering_drone_downwind():
+    model = MotionModel(start=(0.0, 0.0, 1.0), yaw=0.7)
+    model.wind = np.array([0.0, 1.0])
+    for _ in range(600):  # 3 s of hover in a 1 m/s wind along +y
+        model.step(0.005, True, None)
+    assert model.state.position[1] > 0.3 and abs(model.state.position[0]) < 0.1
+
+
+@pytest.fixture
+def disturbed():
+    d = Disturbances([], [Occlusion(0.2, 0.4, 'front')], [Dropout(0.2, 0.4)])
+    seen = []
+    emulator = DroneEmulator(EmulatorConfig(at_port=0, navdata_port=0, video_port=0, video_fps=30.0,
+                                            start=(0.0, 0.0, 1.0), disturbances=d),
+                             frame_source=lambda channel, state, markers: seen.append((time.monotonic(), markers)))
+    emulator.start()
+    client = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    client.settimeout(0.05)
+    yield emulator, client, seen
+    client.close()
+    emulator.stop()
+
+
+def test_the_flight_clock_starts_at_the_first_progressive_pcmd_and_drives_dropouts_and_occlusions(disturbed):
+    emulator, client, seen = disturbed
+    video = socket.create_connection(('127.0.0.1', emulator.ports[2]))
+    client.sendto(b'\x01\x00\x00\x00', ('127.0.0.1', emulator.ports[1]))
+    s = CommandSequencer()
+    client.sendto(s.config('general:navdata_demo', 'FALSE', None).encode(), ('127.0.0.1', emulator.ports[0]))
+    time.sleep(0.5)
+    assert emulator.flight_time() is None and emulator.stats['navdata_dropped'] == 0
+    client.sendto(s.pcmd(0.0, 0.0, 0.0, 0.0, hover=False).encode(), ('127.0.0.1', emulator.ports[0]))
+    time.sleep(0.05)
+    start = emulator.flight_start
+    assert start is not None
+    arrivals = []
+    end = time.monotonic() + 1.0
+    while time.monotonic() < end:
+        try:
+            client.recvfrom(4096)
+            arrivals.append(time.monotonic() - start)
+        except socket.timeout:
+            pass
+    video.close()
+    gap = [t for t in arrivals if 0.22 < t < 0.58]
+    assert not gap and len(arrivals) > 100 and emulator.stats['navdata_dropped'] > 50
+    hidden = [t - start for t, markers in seen if not markers]
+    assert hidden and all(0.19 < t < 0.61 for t in hidden)
+    assert any(markers for t, markers in seen if t - start > 0.65)
