@@ -89,6 +89,7 @@ landing_controller:
     ki: 0.15
     kd: 1.7
     integral_limit: 0.4
+    integral_zone: 0.3            # m: integrate only this close to the target (no windup in transit)
     max_accel: 1.5
     kp_z: 1.2
     kp_yaw: 1.5
@@ -101,6 +102,8 @@ landing_controller:
     descend_sigma_max: 0.04
     lost_sigma: 0.08
     lost_hold: 1.0
+    bottom_view: 0.15             # footprint radius per height: the 130 mm pad whole in the 640x360 bottom view
+    blind_time: 2.5               # s of dead reckoning in align before relocating
     max_retries: 3
     estimate_timeout: 0.3
     takeoff_timeout: 10.0

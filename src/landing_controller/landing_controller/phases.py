@@ -6,9 +6,10 @@
 - search: the marker was never seen: at three heights in turn (where it is, low, high), a full turn with the front
   camera and a look down with the bottom one, until the filter has a pad.
 - approach: front camera; fly to a point above the pad at the approach height, facing it.
-- align: bottom camera; hold above the pad, yaw along the pad's axes if asked; when the estimate says the bottom
-  camera should see the pad but its covariance keeps growing (it does not), relocate: climb to the search height,
-  where the footprint is larger, and fly an expanding square around where the pad should be.
+- align: bottom camera; fly over the pad and hold there, yaw along the pad's axes if asked; when the estimate says
+  the bottom camera should see the pad (within `bottom_view` x height of it) but its covariance keeps growing (it
+  does not), or after `blind_time` without seeing it, relocate: climb to the search height over where the pad
+  should be, where the footprint is larger, then fly an expanding square around it.
 - descend: only inside the acceptance radius, only slowly, and only while the estimate is sure; the descent rate is
   scaled by the error; outside the retreat radius it climbs back to align (a retry).
 - touchdown: below the cut-off height, the land command (the ground effect makes the last centimetres uncontrollable).
@@ -56,6 +57,7 @@ class ControllerConfig:
     ki: float = 0.15
     kd: float = 1.7
     integral_limit: float = 0.4          # m/s^2 of the integral's contribution
+    integral_zone: float = 0.3           # m: the integral trims the hover near its target, not the transit to it
     max_accel: float = 1.5               # m/s^2
     kp_z: float = 1.2
     kp_yaw: float = 1.5
@@ -68,6 +70,8 @@ class ControllerConfig:
     descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate
     lost_sigma: float = 0.08             # m: the marker counts as lost above this
     lost_hold: float = 1.0               # s
+    bottom_view: float = 0.15            # m of footprint radius per m of height where the bottom camera sees a pad
+    blind_time: float = 2.5              # s: align flies to the pad on dead reckoning this long at most
     max_retries: int = 3
     estimate_timeout: float = 0.3        # s
     takeoff_timeout: float = 10.0
@@ -112,7 +116,6 @@ class LandingController:
         self._abort_reason: str | None = None
         self._still_since: float | None = None
         self._lost_since: float | None = None
-        self._relocate_origin: np.ndarray | None = None
         self._last_t: float | None = None
         self._dt = 0.0
         self._camera = 'front'
@@ -253,8 +256,7 @@ class LandingController:
     def _align(self, t, est, drone_state):
         if self._timed_out(t, self.c.align_timeout) or est is None:
             return HOVER
-        if self._lost(t, est):
-            self._relocate_origin = np.array([0.0, 0.0])
+        if self._lost(t, est) and (self._in_bottom_view(est) or t - self._lost_since >= self.c.blind_time):
             self._enter('relocate', t, 'the bottom camera does not see the pad')
             return HOVER
         error = float(np.linalg.norm(est.position[:2]))
@@ -271,11 +273,10 @@ class LandingController:
             return HOVER
         if self._timed_out(t, self.c.relocate_timeout) or est is None:
             return HOVER
-        # Expanding square around where the pad should be, at the search height.
-        k = (t - self.since) / 3.0
-        leg = int(k)
-        size = 0.25 * (1 + leg // 2)
-        corner = [(1, 0), (1, 1), (-1, 1), (-1, -1), (1, -1)][leg % 5]
+        # Climb over where the pad should be (the footprint grows with height), then an expanding square around it.
+        leg = int((t - self.since) / 3.0)
+        size = 0.25 * (1 + (leg - 1) // 5) if leg else 0.0
+        corner = [(1, 0), (1, 1), (-1, 1), (-1, -1), (1, -1)][(leg - 1) % 5]
         target = np.array([size * corner[0], size * corner[1], self.c.search_altitude])
         return self._fly(est, target, self._pad_yaw(est))
 
@@ -306,6 +307,10 @@ class LandingController:
 
     # Helpers ------------------------------------------------------------------------------------------------------
 
+    def _in_bottom_view(self, est: Estimate) -> bool:
+        """Whether, by the estimate, the bottom camera has the whole pad in view."""
+        return float(np.linalg.norm(est.position[:2])) < self.c.bottom_view * max(est.position[2], 0.0)
+
     def _lost(self, t: float, est: Estimate) -> bool:
         if est.sigma <= self.c.lost_sigma:
             self._lost_since = None
@@ -334,7 +339,8 @@ class LandingController:
         limit = c.approach_speed * c.kd / c.kp  # the error that asks for approach_speed at equilibrium
         if norm > limit:
             error = error * (limit / norm)
-        accel = np.array([self.pid[i].step(error[i], est.velocity[i], self._dt) for i in (0, 1)])
+        near = norm < c.integral_zone
+        accel = np.array([self.pid[i].step(error[i], est.velocity[i], self._dt, integrate=near) for i in (0, 1)])
         if climb_rate is None:
             climb_rate = float(np.clip(c.kp_z * (target[2] - est.position[2]), -c.limits.control_vz_max,
                                        c.limits.control_vz_max))
