@@ -1,0 +1,1 @@
+"""rosbag2 recording, replay and offline evaluation of landing runs."""

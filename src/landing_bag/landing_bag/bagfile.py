@@ -1,0 +1,133 @@
+"""Reading and writing rosbag2 bags (mcap or sqlite3) through rosbags, as `ros2 bag` on Jazzy writes them: CDR
+messages, metadata version 9. Every way a bag can be broken (no metadata.yaml, unreadable metadata, a missing or
+truncated storage file, a topic of a type Jazzy does not know) becomes a BagError that names the bag and the fault;
+reading never modifies the bag."""
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Iterator
+
+from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
+from rosbags.serde import SerdeError
+from rosbags.typesys import Stores, get_typestore
+
+STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+METADATA_VERSION = 9  # what rosbag2 on Jazzy writes
+
+
+class BagError(ValueError):
+    """A bag that cannot be read or written; the message names the bag and what is wrong with it."""
+
+
+@dataclass(frozen=True)
+class BagMessage:
+    topic: str
+    msgtype: str
+    timestamp: int  # ns, when the recorder received it
+    data: bytes     # CDR, as rmw serialises it
+
+
+class Bag:
+    """A rosbag2 bag opened for reading: topics (name -> type), start and end (ns), messages in time order."""
+
+    def __init__(self, path: str | Path, topics: Iterable[str] | None = None):
+        self.path = Path(path)
+        self._reader = self._open()
+        known = {c.topic: c.msgtype for c in self._reader.connections}
+        wanted = set(known) if topics is None else set(topics)
+        missing = wanted - set(known)
+        if missing:
+            self.close()
+            raise BagError(f'{self.path}: no topic {", ".join(sorted(missing))} in the bag '
+                           f'(it has {", ".join(sorted(known))})')
+        for topic in sorted(wanted):
+            if known[topic] not in TYPESTORE.fielddefs:
+                self.close()
+                raise BagError(f'{self.path}: topic {topic} has type {known[topic]}, which ROS 2 Jazzy does not know')
+        self.topics = {t: known[t] for t in sorted(wanted)}
+        self.start, self.end = self._reader.start_time, self._reader.end_time
+        self.counts = {c.topic: c.msgcount for c in self._reader.connections if c.topic in wanted}
+
+    def _open(self) -> Reader:
+        if not self.path.is_dir():
+            raise BagError(f'{self.path}: not a bag folder (a rosbag2 bag is a folder with metadata.yaml)')
+        if not (self.path / 'metadata.yaml').is_file():
+            raise BagError(f'{self.path}: missing metadata.yaml (a recording that did not close; '
+                           f'`ros2 bag reindex` can rebuild it)')
+        reader = Reader(self.path)
+        try:
+            reader.open()
+        except (ReaderError, OSError, KeyError, ValueError) as exc:
+            raise BagError(f'{self.path}: cannot open: {exc}') from exc
+        return reader
+
+    def __enter__(self) -> Bag:
+        return self
+
+    def __exit__(self, *_) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self._reader is not None:
+            self._reader.close()
+            self._reader = None
+
+    @property
+    def duration(self) -> float:
+        return max(self.end - self.start, 0) * 1e-9
+
+    def messages(self, start_offset: float = 0.0) -> Iterator[BagMessage]:
+        """The selected topics' messages from start_offset seconds after the bag's start, in time order."""
+        connections = [c for c in self._reader.connections if c.topic in self.topics]
+        begin = self.start + int(start_offset * 1e9)
+        try:
+            for connection, timestamp, data in self._reader.messages(connections=connections, start=begin):
+                yield BagMessage(connection.topic, connection.msgtype, timestamp, bytes(data))
+        except (ReaderError, OSError, ValueError, KeyError) as exc:
+            raise BagError(f'{self.path}: unreadable after {self.path.name} started: {exc} (truncated storage?)') \
+                from exc
+
+
+def decode(message: BagMessage):
+    """The message as rosbags' Python dataclass (no rclpy needed); BagError if the bytes do not parse."""
+    try:
+        return TYPESTORE.deserialize_cdr(message.data, message.msgtype)
+    except (SerdeError, AssertionError, IndexError, ValueError, struct.error) as exc:
+        raise BagError(f'a {message.msgtype} message on {message.topic} does not parse: {exc}') from exc
+
+
+class BagWriter:
+    """A new bag being written (mcap by default, or sqlite3): connections are added as topics first appear."""
+
+    def __init__(self, path: str | Path, storage: str = 'mcap'):
+        if storage not in STORAGES:
+            raise BagError(f'storage {storage!r}: expected one of {", ".join(STORAGES)}')
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self._writer = Writer(self.path, version=METADATA_VERSION, storage_plugin=STORAGES[storage])
+            self._writer.open()
+        except (WriterError, OSError) as exc:
+            raise BagError(f'{self.path}: cannot create: {exc}') from exc
+        self._connections: dict[str, object] = {}
+        self.counts: dict[str, int] = {}
+        self.refused: dict[str, str] = {}  # topic -> why it is not recorded
+
+    def write(self, topic: str, msgtype: str, data: bytes, timestamp: int) -> bool:
+        """Append one serialised message; False (and the topic in refused) for a type Jazzy does not know."""
+        connection = self._connections.get(topic)
+        if connection is None:
+            if msgtype not in TYPESTORE.fielddefs:
+                self.refused[topic] = f'unknown type {msgtype}'
+                return False
+            connection = self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
+            self.counts[topic] = 0
+        self._writer.write(connection, timestamp, data)
+        self.counts[topic] += 1
+        return True
+
+    def close(self) -> None:
+        self._writer.close()

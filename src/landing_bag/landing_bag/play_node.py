@@ -1,0 +1,126 @@
+"""Plays a rosbag2 bag into the graph with its timing: serialised messages published as recorded, a rate factor,
+a start offset, a topic selection, and /clock (rosgraph_msgs/Clock) at the bag's time so that nodes run with
+use_sim_time:=true. Exits 0 when the bag is played, 2 when it cannot be read.
+
+  ros2 run landing_bag play BAG [--rate 2] [--start 5] [--topics ardrone/image_raw ardrone/imu ...]
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, QoSReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from .bagfile import Bag, BagError
+from .pacing import Pacing
+from .messages import message_class
+
+CLOCK_PERIOD = 0.01  # s of wall time between /clock messages while waiting for the next message
+
+
+class Player(Node):
+    def __init__(self, bag: Bag, publish_clock: bool):
+        super().__init__('bag_player')
+        qos = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE)  # matches best-effort readers too
+        self.pubs = {t: self.create_publisher(message_class(m), t, qos) for t, m in bag.topics.items()}
+        self.clock = self.create_publisher(Clock, '/clock', 10) if publish_clock else None
+        self.published = 0
+
+    def tick(self, bag_time: int) -> None:
+        if self.clock is not None:
+            msg = Clock()
+            msg.clock.sec, msg.clock.nanosec = divmod(bag_time, 1_000_000_000)
+            self.clock.publish(msg)
+
+    def wait_for_readers(self, timeout: float) -> list[str]:
+        """Wait until every played topic has a reader, at most timeout s; the topics that still have none."""
+        end = time.monotonic() + timeout
+        while True:
+            lonely = [t for t, p in self.pubs.items() if p.get_subscription_count() == 0]
+            if not lonely or time.monotonic() >= end:
+                return lonely
+            time.sleep(0.05)
+
+
+def play(node: Player, bag: Bag, start: float, rate: float, stopping: list) -> int:
+    """Publish the bag's messages from start s at rate; the number published."""
+    pacing = None
+    began = time.monotonic()
+    for message in bag.messages(start):
+        if pacing is None:
+            pacing = Pacing(message.timestamp, rate)
+        while not stopping:
+            wait = pacing.due(message.timestamp) - (time.monotonic() - began)
+            if wait <= 0:
+                break
+            node.tick(pacing.bag_time(time.monotonic() - began))
+            time.sleep(min(wait, CLOCK_PERIOD))
+        if stopping:
+            break
+        node.tick(message.timestamp)
+        node.pubs[message.topic].publish(message.data)
+        node.published += 1
+    return node.published
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('bag')
+    parser.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1: real time)')
+    parser.add_argument('--start', type=float, default=0.0, help='seconds into the bag to start from')
+    parser.add_argument('--topics', nargs='+', default=None, help='only these topics (default: all)')
+    parser.add_argument('--no-clock', action='store_true', help='do not publish /clock')
+    parser.add_argument('--wait', type=float, default=0.0,
+                        help='wait up to this many seconds for every topic to have a reader before playing')
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv if argv is None else argv
+    args = parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+    if not args.rate > 0 or args.start < 0:
+        print('play: --rate must be > 0 and --start >= 0', file=sys.stderr)
+        return 2
+    try:
+        bag = Bag(args.bag, args.topics)
+    except BagError as exc:
+        print(f'play: {exc}', file=sys.stderr)
+        return 2
+    rclpy.init(args=argv)
+    stopping: list = []
+    signal.signal(signal.SIGINT, lambda *_: stopping.append(True))
+    signal.signal(signal.SIGTERM, lambda *_: stopping.append(True))
+    try:
+        node = Player(bag, not args.no_clock)
+    except ValueError as exc:
+        print(f'play: {exc}', file=sys.stderr)
+        bag.close()
+        rclpy.try_shutdown()
+        return 2
+    code = 0
+    try:
+        lonely = node.wait_for_readers(args.wait) if args.wait > 0 else []
+        if lonely:
+            print(f'play: no reader yet for {", ".join(lonely)}; playing anyway', flush=True)
+        began = time.monotonic()
+        count = play(node, bag, args.start, args.rate, stopping)
+        elapsed = time.monotonic() - began
+        print(f'play: {count} messages of {args.bag} in {elapsed:.1f} s'
+              + (' (interrupted)' if stopping else ''), flush=True)
+    except BagError as exc:
+        print(f'play: {exc}', file=sys.stderr)
+        code = 2
+    finally:
+        bag.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,114 @@
+"""Records the graph's topics into a rosbag2 bag (mcap by default, sqlite3 on request) as they arrive: serialised
+bytes straight from DDS (raw subscriptions), stamped with this node's clock (sim time under use_sim_time), topics
+picked up as they appear. The bag is closed, and so readable, on Ctrl-C, SIGTERM, an error, or when the process that
+started it dies.
+
+  ros2 run landing_bag record runs/my_flight [--storage sqlite3] [--topics a b ...] [--exclude REGEX ...]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import signal
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+
+from .bagfile import STORAGES, BagError, BagWriter
+from .messages import message_class
+
+NEVER = ('/rosout', '/parameter_events')  # in every graph; the run folder keeps the logs
+
+
+class Recorder(Node):
+    def __init__(self, writer: BagWriter, topics: list[str] | None, exclude: list[str]):
+        super().__init__('bag_recorder')
+        self.writer = writer
+        self.wanted = None if topics is None else {t if t.startswith('/') else '/' + t for t in topics}
+        self.exclude = [re.compile(e) for e in exclude]
+        self.subscriptions_by_topic: dict = {}
+        self.parent = os.getppid()
+        self.create_timer(0.2, self.discover)
+        self.discover()
+
+    def discover(self) -> None:
+        """Subscribe to every new topic that qualifies, with the publishers' reliability (as ros2 bag does)."""
+        if os.getppid() != self.parent:
+            self.get_logger().warning('the process that started the recorder is gone: closing the bag')
+            raise SystemExit(0)
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.subscriptions_by_topic or not self._qualifies(topic):
+                continue
+            msgtype = types[0]
+            try:
+                cls = message_class(msgtype)
+            except ValueError as exc:
+                self.subscriptions_by_topic[topic] = None
+                self.get_logger().warning(f'not recording {topic}: {exc}')
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue
+            best_effort = any(p.qos_profile.reliability == QoSReliabilityPolicy.BEST_EFFORT for p in publishers)
+            qos = QoSProfile(depth=200, durability=QoSDurabilityPolicy.VOLATILE,
+                             reliability=QoSReliabilityPolicy.BEST_EFFORT if best_effort else
+                             QoSReliabilityPolicy.RELIABLE)
+            self.subscriptions_by_topic[topic] = self.create_subscription(
+                cls, topic, lambda data, t=topic, m=msgtype: self.record(t, m, data), qos,
+                raw=True)
+            self.get_logger().info(f'recording {topic} ({msgtype})')
+
+    def _qualifies(self, topic: str) -> bool:
+        if topic in NEVER or any(e.search(topic) for e in self.exclude):
+            return False
+        return self.wanted is None or topic in self.wanted
+
+    def record(self, topic: str, msgtype: str, data: bytes) -> None:
+        name = topic.lstrip('/')
+        if not self.writer.write(name, msgtype, data, self.get_clock().now().nanoseconds):
+            self.get_logger().warning(f'not recording {topic}: {self.writer.refused[name]}', once=True)
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('output', help='the bag folder to create (must not exist)')
+    parser.add_argument('--storage', choices=sorted(STORAGES), default='mcap')
+    parser.add_argument('--topics', nargs='+', default=None, help='only these topics (default: all)')
+    parser.add_argument('--exclude', nargs='+', default=[], help='regular expressions of topics to leave out')
+    return parser.parse_args(argv)
+
+
+def _interrupt(*_) -> None:
+    raise KeyboardInterrupt
+
+
+def main(argv=None) -> int:
+    argv = sys.argv if argv is None else argv
+    args = parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+    try:
+        writer = BagWriter(args.output, args.storage)
+    except BagError as exc:
+        print(f'record: {exc}', file=sys.stderr)
+        return 2
+    rclpy.init(args=argv)
+    signal.signal(signal.SIGTERM, _interrupt)
+    node = Recorder(writer, args.topics, args.exclude)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException, SystemExit):
+        pass
+    finally:
+        writer.close()
+        counts = ', '.join(f'{t} {n}' for t, n in sorted(writer.counts.items()))
+        print(f'record: closed {args.output}: {sum(writer.counts.values())} messages ({counts})', flush=True)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,26 @@
+from setuptools import find_packages, setup
+
+package_name = 'landing_bag'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='landing team',
+    maintainer_email='dev@example.com',
+    description='rosbag2 recording, replay with /clock, and offline evaluation of landing runs, through rosbags.',
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+    entry_points={
+        'console_scripts': [
+            'record = landing_bag.record_node:main',
+            'play = landing_bag.play_node:main',
+        ],
+    },
+)

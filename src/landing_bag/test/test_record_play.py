@@ -1,0 +1,135 @@
+"""The recorder and the player as processes over real DDS: what synthetic publishers send is in the bag, closed by
+Ctrl-C; what the player plays arrives with its /clock, in order, at the asked rate."""
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from ament_index_python.packages import get_package_prefix
+from bags import T0, write_flight
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import qos_profile_sensor_data
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu
+from std_msgs.msg import String
+
+from landing_bag.bagfile import Bag, decode
+
+
+def _executable(name: str) -> str:
+    return str(Path(get_package_prefix('landing_bag')) / 'lib' / 'landing_bag' / name)
+
+
+@pytest.fixture
+def peer(domain_id):
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    node = rclpy.create_node('peer', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    yield node
+    executor.shutdown()
+    thread.join(timeout=5)
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+
+
+def _stop(child: subprocess.Popen) -> str:
+    if child.poll() is None:
+        child.send_signal(signal.SIGINT)
+    try:
+        out, _ = child.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        out, _ = child.communicate()
+    return out
+
+
+def _wait(predicate, timeout=15.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_the_recorder_writes_what_the_graph_publishes_and_closes_on_ctrl_c(tmp_path, peer, process_env, storage):
+    imu = peer.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data)  # best effort, as the driver's
+    phase = peer.create_publisher(String, 'landing/phase', 10)
+    out = tmp_path / 'bag'
+    child = subprocess.Popen([_executable('record'), str(out), '--storage', storage, '--exclude', 'ignored'],
+                             env=process_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    ignored = peer.create_publisher(String, 'ignored_topic', 10)
+    try:
+        assert _wait(lambda: imu.get_subscription_count() and phase.get_subscription_count()), 'recorder never came'
+        time.sleep(0.3)
+        for k in range(50):
+            msg = Imu()
+            msg.header.stamp.sec = k
+            imu.publish(msg)
+            ignored.publish(String(data='x'))
+            if k % 10 == 0:
+                phase.publish(String(data=f'phase {k}'))
+            time.sleep(0.01)
+        time.sleep(0.5)
+    finally:
+        log = _stop(child)
+    assert child.returncode == 0, log
+    assert 'closed' in log
+    with Bag(out) as bag:
+        assert set(bag.topics) == {'ardrone/imu', 'landing/phase'}
+        messages = list(bag.messages())
+    stamps = [decode(m).header.stamp.sec for m in messages if m.topic == 'ardrone/imu']
+    assert len(stamps) >= 45 and stamps == sorted(stamps)
+    assert [decode(m).data for m in messages if m.topic == 'landing/phase'] == [f'phase {k}' for k in range(0, 50, 10)]
+
+
+def test_the_recorder_refuses_an_existing_folder(tmp_path, process_env):
+    done = subprocess.run([_executable('record'), str(tmp_path)], env=process_env, capture_output=True, text=True,
+                          timeout=30)
+    assert done.returncode == 2 and 'exists already' in done.stderr
+
+
+def test_the_player_replays_in_order_with_clock_at_the_rate(tmp_path, peer, process_env):
+    bag = write_flight(tmp_path / 'bag', seconds=2.0)
+    got, clocks = [], []
+    peer.create_subscription(Imu, 'ardrone/imu', lambda m: got.append((time.monotonic(), m.header.stamp)),
+                             qos_profile_sensor_data)
+    peer.create_subscription(Clock, '/clock', lambda m: clocks.append(m.clock.sec * 10**9 + m.clock.nanosec), 100)
+    child = subprocess.Popen([_executable('play'), str(bag), '--rate', '2', '--start', '0.5', '--topics',
+                              'ardrone/imu', '--wait', '10'], env=process_env, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True)
+    try:
+        out, _ = child.communicate(timeout=30)
+    finally:
+        _stop(child)
+    assert child.returncode == 0, out
+    time.sleep(0.3)
+    assert 'play: 150 messages' in out
+    assert len(got) >= 145  # best-effort reader on loopback
+    sent = [s.sec * 10**9 + s.nanosec for _, s in got]
+    assert sent == sorted(sent) and sent[0] >= T0 + 500_000_000
+    span = got[-1][0] - got[0][0]
+    assert 0.6 < span < 1.2  # 1.5 s of bag at rate 2
+    assert clocks and clocks == sorted(clocks) and clocks[-1] >= T0 + 1_980_000_000
+
+
+@pytest.mark.parametrize('how', ['no metadata', 'unknown topic'])
+def test_the_player_refuses_a_broken_bag_with_exit_2(tmp_path, process_env, how):
+    bag = write_flight(tmp_path / 'bag', seconds=0.5)
+    args = []
+    if how == 'no metadata':
+        (bag / 'metadata.yaml').unlink()
+    else:
+        args = ['--topics', 'nope']
+    done = subprocess.run([_executable('play'), str(bag), *args], env=process_env, capture_output=True, text=True,
+                          timeout=30)
+    assert done.returncode == 2
+    assert ('missing metadata.yaml' if how == 'no metadata' else 'no topic nope') in done.stderr
