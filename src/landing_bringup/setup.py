@@ -21,6 +21,7 @@ setup(
     entry_points={
         'console_scripts': [
             'land = landing_bringup.land:main',
+            'evaluate = landing_bringup.evaluate:main',
             'pose_demo = landing_bringup.pose_demo:main',
             'bench_aruco = landing_bringup.bench_aruco:main',
             'bench_dds = landing_bringup.bench_dds:main',

@@ -26,9 +26,11 @@ def _odometry_row(t: float, msg) -> tuple:
     return t, p.x, p.y, p.z, yaw, v.x, v.y, math.sqrt(var) if math.isfinite(var) and var >= 0 else None
 
 
-def read_series(bag: Bag) -> tuple[dict, dict, int]:
-    """Series keyed like land's report (times in s from the bag's start; estimates at their header stamps), the
-    latencies in s (vision: capture -> pose received; odom: stamp -> received), and the number of camera frames."""
+def read_series(bag: Bag, origin: int | None = None) -> tuple[dict, dict, int]:
+    """Series keyed like land's report (times in s from origin, ns, by default the bag's start; estimates at their
+    header stamps), the latencies in s (vision: capture -> pose received; odom: stamp -> received), and the number
+    of camera frames."""
+    origin = bag.start if origin is None else origin
     series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': []}
     latency = {'vision': [], 'odom': []}
     frames = 0
@@ -39,7 +41,7 @@ def read_series(bag: Bag) -> tuple[dict, dict, int]:
         key = TOPICS.get(m.topic)
         if key is None:
             continue
-        _add(series, latency, key, m, bag.start)
+        _add(series, latency, key, m, origin)
     return series, latency, frames
 
 
@@ -111,7 +113,8 @@ def summarise(series: dict, latency: dict, frames: int) -> dict:
     }
 
 
-def evaluate(bag: Bag, frames: int | None = None) -> tuple[dict, dict]:
-    """(summary, series) of one bag; frames overrides the camera frame count (a replay bag without images)."""
-    series, latency, counted = read_series(bag)
+def evaluate(bag: Bag, frames: int | None = None, origin: int | None = None) -> tuple[dict, dict]:
+    """(summary, series) of one bag; frames overrides the camera frame count (a replay bag without images), origin
+    (ns) the time series start from (another bag's start, to draw a replay beside its original)."""
+    series, latency, counted = read_series(bag, origin)
     return summarise(series, latency, counted if frames is None else frames), series

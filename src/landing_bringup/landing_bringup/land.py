@@ -1,9 +1,11 @@
 """The orchestrator: starts the landing graph as separate processes (the simulated drone when no --drone-ip is given,
 the driver, aruco_pose, landing_ekf, landing_controller) with config/landing.yaml, its own ROS_DOMAIN_ID and
 config/fastdds.xml; waits until each is up; starts the landing; shows the phase and the distance to the pad; stops
-everything at the end, on Ctrl-C, or when a node dies. Every run writes a folder: report.json, plots and the logs.
+everything at the end, on Ctrl-C, or when a node dies. Every run writes a folder: report.json, plots and the logs,
+and with --record a rosbag2 bag of every topic. --replay BAG plays a recorded bag into aruco_pose and landing_ekf
+instead (replay.py).
 
-Exit codes: 0 landed, 1 aborted or timed out, 2 could not start, 3 a node died, 130 interrupted.
+Exit codes: 0 landed (or replayed), 1 aborted or timed out, 2 could not start, 3 a node died, 130 interrupted.
 """
 from __future__ import annotations
 
@@ -25,6 +27,8 @@ from rclpy.time import Time
 from std_msgs.msg import Empty, String
 from std_srvs.srv import Trigger
 
+from . import replay
+from .plots import write_plots
 from .processes import ProcessGroup, executable, free_ports, graph_environment
 
 
@@ -42,7 +46,20 @@ def parse_args(argv):
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 42)))
     parser.add_argument('--no-plots', action='store_true')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
-    return parser.parse_args(argv)
+    parser.add_argument('--record', action='store_true', help='record every topic to a bag in the run folder')
+    parser.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap', help='bag storage (default mcap)')
+    parser.add_argument('--replay', type=Path, default=None, metavar='BAG',
+                        help='play BAG into aruco_pose and landing_ekf (use_sim_time) and evaluate their estimates')
+    parser.add_argument('--pad-file', default=None, help='the pad of a replayed bag (default: the paper\'s)')
+    parser.add_argument('--rate', type=float, default=1.0, help='replay speed factor')
+    parser.add_argument('--start', type=float, default=0.0, help='seconds into the bag to replay from')
+    parser.add_argument('--topics', nargs='+', default=None, help='topics to replay (default: the sensor inputs)')
+    args = parser.parse_args(argv)
+    if args.rate <= 0 or args.start < 0:
+        parser.error('--rate must be > 0 and --start >= 0')
+    if args.replay and args.drone_ip:
+        parser.error('--replay and --drone-ip exclude each other')
+    return args
 
 
 class Monitor:
@@ -96,8 +113,11 @@ class Monitor:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    run_dir = Path(args.runs_dir) / datetime.now().strftime('land-%Y%m%d-%H%M%S-%f')
+    mode = 'replay' if args.replay else 'land'
+    run_dir = Path(args.runs_dir) / datetime.now().strftime(f'{mode}-%Y%m%d-%H%M%S-%f')
     real = args.drone_ip is not None
+    if args.replay:
+        return _replay(args, run_dir)
     try:
         params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
         argv_of = _commands(args, params, real)
@@ -108,6 +128,9 @@ def main(argv=None) -> int:
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'FASTRTPS_DEFAULT_PROFILES_FILE',
                                             'FASTDDS_DEFAULT_PROFILES_FILE', 'RMW_IMPLEMENTATION')})
     children = ProcessGroup(run_dir)
+    if args.record:
+        children.start('record', [executable('landing_bag', 'record'), str(run_dir / 'bag'), '--storage',
+                                  args.storage], env)
     for label, command in argv_of.items():
         children.start(label, command, env)
     rclpy.init()
@@ -129,6 +152,19 @@ def main(argv=None) -> int:
                                                       f"{summary['time_s']} s") + f"\nrun folder: {run_dir}")
     rclpy.try_shutdown()
     return code
+
+
+def _replay(args, run_dir: Path) -> int:
+    try:
+        params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
+        pad = args.pad_file or str(_share('ardrone_sim', 'pads', 'paper_130mm.yaml'))
+    except (FileNotFoundError, ValueError) as exc:
+        print(f'land: {exc}', file=sys.stderr)
+        return 2
+    interrupted = []
+    signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
+    signal.signal(signal.SIGTERM, lambda *_: interrupted.append(True))
+    return replay.run(args, params, pad, run_dir, graph_environment(args.domain_id), interrupted)
 
 
 def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
@@ -220,48 +256,10 @@ def _report(monitor: Monitor, outcome: str, code: int, args, run_dir: Path) -> d
                'time_s': None if start is None or end is None else round(end - start, 2),
                'phases': [(round(t, 2), p) for t, p in phases]}
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'series': s, 'arguments': vars(args)}))
+    (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'series': s, 'arguments': vars(args)}, default=str))
     if not args.no_plots:
-        _plots(s, run_dir)
+        write_plots(s, run_dir)
     return summary
-
-
-def _plots(s: dict, run_dir: Path) -> None:
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
-    for i, axis in enumerate('xyz'):
-        for key, style in (('truth', 'k-'), ('odom', 'b-'), ('vision', 'r.')):
-            if s[key]:
-                axes[i].plot([r[0] for r in s[key]], [r[i + 1] for r in s[key]], style, label=key, markersize=3)
-        axes[i].set_ylabel(f'{axis} (m)')
-        axes[i].grid(True)
-    axes[0].legend(['truth', 'filter', 'vision'])
-    if s['cmd']:
-        for j, name in enumerate(('forward', 'left', 'up', 'turn')):
-            axes[3].plot([r[0] for r in s['cmd']], [r[j + 1] for r in s['cmd']], label=name)
-        axes[3].legend()
-    axes[3].set_ylabel('cmd_vel')
-    axes[3].set_xlabel('time (s)')
-    for t, phase in s['phase']:
-        for axis in axes:
-            axis.axvline(t, color='0.8', linewidth=0.8)
-        axes[0].text(t, axes[0].get_ylim()[1], phase, fontsize=7, rotation=90, va='top')
-    fig.tight_layout()
-    fig.savefig(run_dir / 'xyz.png', dpi=80)
-    fig, ax = plt.subplots(figsize=(6, 6))
-    for key, style in (('truth', 'k-'), ('odom', 'b-'), ('vision', 'r.')):
-        if s[key]:
-            ax.plot([r[1] for r in s[key]], [r[2] for r in s[key]], style, label=key, markersize=3)
-    ax.plot([0], [0], 'gs', markersize=10, label='pad')
-    ax.set_aspect('equal')
-    ax.grid(True)
-    ax.legend()
-    ax.set_xlabel('x (m)')
-    ax.set_ylabel('y (m)')
-    fig.savefig(run_dir / 'top_down.png', dpi=80)
-    plt.close('all')
 
 
 if __name__ == '__main__':

@@ -1,0 +1,115 @@
+"""The orchestrator's replay mode: a recorded bag played into aruco_pose and landing_ekf alone (no driver, no
+controller), under use_sim_time with the parameters given; their new estimates are recorded and evaluated beside the
+recorded ones and the ground truth, into a run folder like a live run's.
+
+Exit codes: 0 played and evaluated, 2 the bag or the arguments are unusable, 3 a node died, 130 interrupted.
+"""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from landing_bag.bagfile import Bag, BagError
+from landing_bag.evaluation import IMAGES, evaluate
+
+from .plots import write_plots
+from .processes import ProcessGroup, executable
+
+INPUTS = ('ardrone/image_raw', 'ardrone/camera_info', 'ardrone/imu', 'ardrone/velocity', 'ardrone/sonar',
+          'sim/ground_truth')
+SIM_TIME = ['-p', 'use_sim_time:=true']
+
+
+def commands(args, params: str, pad: str, topics: list[str], run_dir: Path) -> dict[str, list[str]]:
+    """The processes of a replay: the recorder first (it must see the first estimates), the two nodes, the player."""
+    return {
+        'record': [executable('landing_bag', 'record'), str(run_dir / 'bag'), '--storage', args.storage,
+                   '--exclude', 'image_raw$', 'debug_image', '--ros-args', *SIM_TIME],
+        'aruco_pose': [executable('aruco_pose', 'aruco_pose_node'), '--ros-args', '--params-file', params,
+                       '-p', f'pad_file:={pad}', *SIM_TIME],
+        'landing_ekf': [executable('landing_ekf', 'landing_ekf_node'), '--ros-args', '--params-file', params,
+                        *SIM_TIME],
+        'play': [executable('landing_bag', 'play'), str(args.replay), '--rate', str(args.rate), '--start',
+                 str(args.start), '--wait', '20', '--topics', *topics],
+    }
+
+
+def run(args, params: str, pad: str, run_dir: Path, env: dict, interrupted: list) -> int:
+    try:
+        with Bag(args.replay) as source:
+            topics = args.topics or [t for t in INPUTS if t in source.topics]
+            Bag(args.replay, topics).close()  # refuse unknown or missing topics before anything starts
+            recorded, recorded_series = evaluate(Bag(args.replay, [t for t in source.topics if t != IMAGES]),
+                                                 frames=source.counts.get(IMAGES, 0))
+            origin, frames = source.start, _frames(args, source)
+    except BagError as exc:
+        print(f'land: {exc}')
+        return 2
+    children = ProcessGroup(run_dir)
+    for label, command in commands(args, params, pad, topics, run_dir).items():
+        children.start(label, command, env)
+    code, outcome = _wait(children, interrupted, args.quiet)
+    time.sleep(1.0 if code == 0 else 0.0)  # the last estimates reach the recorder
+    children.stop()
+    summary = {'mode': 'replay', 'bag': str(args.replay), 'outcome': outcome, 'exit_code': code,
+               'recorded': recorded}
+    series = {'odom_recorded': recorded_series['odom'], 'vision_recorded': recorded_series['vision']}
+    try:
+        with Bag(run_dir / 'bag') as new:
+            replayed, new_series = evaluate(new, frames=frames, origin=origin)
+        summary['replayed'] = replayed
+        series.update(new_series)
+    except BagError as exc:
+        summary['replayed'] = None
+        outcome += f'; no replay bag: {exc}'
+        code = code or 3
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'series': series, 'arguments': vars(args)},
+                                                    default=str))
+    if not args.no_plots:
+        write_plots(series, run_dir)
+    print(comparison(summary) + f'\n{outcome}\nrun folder: {run_dir}')
+    return code
+
+
+def _frames(args, source: Bag) -> int:
+    """Camera frames the replay plays (the bag's count, or those after the start offset)."""
+    if args.start <= 0 or IMAGES not in source.topics:
+        return source.counts.get(IMAGES, 0)
+    with Bag(args.replay, [IMAGES]) as images:
+        return sum(1 for _ in images.messages(args.start))
+
+
+def _wait(children: ProcessGroup, interrupted: list, quiet: bool) -> tuple[int, str]:
+    while True:
+        time.sleep(0.1)
+        dead = children.dead()
+        if 'play' in dead:
+            if dead['play'] != 0:
+                return 2, f'the player failed: {children.log_tail("play", 3)}'
+            return 0, 'replayed: ' + children.log_tail('play', 1)
+        if dead:
+            return 3, 'a node died: ' + '; '.join(f'{label} exited with code {c}: {children.log_tail(label, 3)}'
+                                                  for label, c in dead.items())
+        if interrupted:
+            return 130, 'interrupted'
+
+
+def comparison(summary: dict) -> str:
+    """The recorded and the replayed estimates side by side."""
+    rows = [('detections', lambda s: s['detections'], '{}'),
+            ('detection rate', lambda s: s['detection_rate'], '{:.1%}'),
+            ('vision error median (cm)', lambda s: 100 * s['vision_error_m']['horizontal']['median'], '{:.2f}'),
+            ('filter error RMSE (cm)', lambda s: 100 * s['filter_error_m']['horizontal_rmse'], '{:.2f}'),
+            ('vision latency median (ms)', lambda s: s['latency_ms']['vision']['median'], '{:.1f}')]
+    lines = [f'{"":28} {"recorded":>10} {"replayed":>10}']
+    for name, get, fmt in rows:
+        cells = []
+        for key in ('recorded', 'replayed'):
+            try:
+                cells.append(fmt.format(get(summary[key])))
+            except (TypeError, KeyError):
+                cells.append('-')
+        lines.append(f'{name:28} {cells[0]:>10} {cells[1]:>10}')
+    return '\n'.join(lines)

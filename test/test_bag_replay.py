@@ -1,0 +1,145 @@
+"""Recording a simulated landing to a rosbag2 bag, evaluating it offline, replaying it into aruco_pose and
+landing_ekf alone, and refusing broken bags: the installed commands, each run in a ROS domain of its own."""
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+
+import pytest
+from conftest import WORKSPACE, installed
+from geometry_msgs.msg import TwistStamped
+from landing_bag.bagfile import TYPESTORE, Bag, BagWriter
+from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
+from rosbags.rosbag2 import Writer
+from sensor_msgs.msg import Imu, Range
+
+RECORDED_TOPICS = {'ardrone/image_raw', 'ardrone/imu', 'ardrone/velocity', 'ardrone/sonar', 'aruco_pose/pose',
+                   'landing/odom', 'landing/phase', 'sim/ground_truth', 'cmd_vel'}
+
+
+def _run(args, tmp, domain=None, timeout=240):
+    """An installed command with its run folder under tmp (and a ROS domain, for the commands that start nodes)."""
+    extra = ['--runs-dir', str(tmp)] + ([] if domain is None else ['--domain-id', str(domain)])
+    return subprocess.run(args + extra, capture_output=True, text=True, timeout=timeout, cwd=WORKSPACE)
+
+
+def _report(folder):
+    return json.loads((folder / 'report.json').read_text())['summary']
+
+
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory):
+    """One recorded landing of the paper's scenario: (run folder, its live report)."""
+    runs = tmp_path_factory.mktemp('runs')
+    domain = 1 + (os.getpid() * 11) % 100
+    done = _run([installed('landing_bringup', 'land'), '--record', '--quiet', '--no-plots', '--timeout', '60'],
+                runs, domain)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    folder = next(runs.glob('land-*'))
+    return folder, _report(folder)
+
+
+def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(recorded, tmp_path):
+    folder, live = recorded
+    with Bag(folder / 'bag') as bag:
+        assert RECORDED_TOPICS <= set(bag.topics)
+        assert bag.topics['ardrone/image_raw'] == 'sensor_msgs/msg/Image'
+    assert any(p.suffix == '.mcap' for p in (folder / 'bag').iterdir())
+    done = _run([installed('landing_bringup', 'evaluate'), str(folder / 'bag')], tmp_path)
+    assert done.returncode == 0, done.stderr
+    offline = _report(next(tmp_path.glob('evaluate-*')))
+    assert offline['outcome'] == 'landed'
+    assert offline['landing_error_m'] == pytest.approx(live['landing_error_m'], abs=0.01)
+    assert offline['time_s'] == pytest.approx(live['time_s'], abs=0.5)
+    assert offline['detection_rate'] > 0.3 and offline['vision_error_m']['horizontal']['median'] < 0.03
+    assert 75 <= offline['latency_ms']['vision']['median'] < 400  # the drone's 75-200 ms video latency and more
+    assert (next(tmp_path.glob('evaluate-*')) / 'xyz.png').exists()
+
+
+def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recorded, tmp_path, domain_id):
+    folder, _ = recorded
+    before = _digest(folder / 'bag')
+    done = _run([installed('landing_bringup', 'land'), '--replay', str(folder / 'bag'), '--no-plots'], tmp_path,
+                domain_id)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    report = _report(next(tmp_path.glob('replay-*')))
+    recorded_run, replayed = report['recorded'], report['replayed']
+    assert replayed['detections'] == pytest.approx(recorded_run['detections'], rel=0.1)
+    assert replayed['vision_error_m']['horizontal']['median'] == pytest.approx(
+        recorded_run['vision_error_m']['horizontal']['median'], abs=0.01)
+    assert replayed['filter_error_m']['horizontal_rmse'] < 0.05
+    assert _digest(folder / 'bag') == before
+
+
+def test_a_bag_written_through_rosbags_from_rclpy_messages_replays(tmp_path, domain_id):
+    """What `ros2 bag record` writes on Jazzy: CDR from rmw, here an sqlite3 bag of the filter's inputs."""
+    source = BagWriter(tmp_path / 'source', 'sqlite3')
+    t0 = 1_800_000_000_000_000_000
+    for k in range(200):  # 2 s
+        t = t0 + k * 10_000_000
+        stamp = divmod(t, 1_000_000_000)
+        imu, velocity, sonar, truth = Imu(), TwistStamped(), Range(), Odometry()
+        for msg in (imu, velocity, sonar, truth):
+            msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
+        imu.orientation.w, imu.linear_acceleration.z = 1.0, 9.80665
+        sonar.range, sonar.min_range, sonar.max_range = 0.8, 0.2, 6.0
+        truth.pose.pose.position.z = 0.8
+        source.write('ardrone/imu', 'sensor_msgs/msg/Imu', serialize_message(imu), t)
+        if k % 5 == 0:
+            source.write('ardrone/velocity', 'geometry_msgs/msg/TwistStamped', serialize_message(velocity), t)
+            source.write('ardrone/sonar', 'sensor_msgs/msg/Range', serialize_message(sonar), t)
+            source.write('sim/ground_truth', 'nav_msgs/msg/Odometry', serialize_message(truth), t)
+    source.close()
+    done = _run([installed('landing_bringup', 'land'), '--replay', str(tmp_path / 'source'), '--rate', '2',
+                 '--no-plots', '--storage', 'sqlite3'], tmp_path, domain_id)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    folder = next(tmp_path.glob('replay-*'))
+    with Bag(folder / 'bag') as bag:
+        counts = bag.counts
+    assert counts['ardrone/imu'] >= 190 and counts['sim/ground_truth'] >= 38  # played, then recorded again
+
+
+def _digest(folder):
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())}
+
+
+def _broken(tmp_path, how):
+    path = tmp_path / 'bag'
+    writer = BagWriter(path)
+    imu = Imu()
+    for k in range(500):
+        writer.write('ardrone/imu', 'sensor_msgs/msg/Imu', serialize_message(imu), 1_000_000 * k + 1)
+    writer.close()
+    if how == 'missing metadata.yaml':
+        (path / 'metadata.yaml').unlink()
+    elif how == 'corrupt metadata.yaml':
+        (path / 'metadata.yaml').write_text('rosbag2_bagfile_information:\n  version: [9\n')
+    elif how == 'truncated mcap':
+        data = (path / 'bag.mcap').read_bytes()
+        (path / 'bag.mcap').write_bytes(data[:len(data) * 2 // 3])
+    elif how == 'unknown type':
+        shutil.rmtree(path)
+        with Writer(path, version=9) as raw:
+            raw.add_connection('ardrone/imu', 'sensor_msgs/msg/Imu', typestore=TYPESTORE)
+            raw.add_connection('secret', 'my_pkg/msg/Secret', msgdef='int32 a', rihs01='RIHS01_' + '0' * 64)
+    return path
+
+
+@pytest.mark.parametrize('how, said', [
+    ('missing metadata.yaml', 'missing metadata.yaml'),
+    ('corrupt metadata.yaml', 'Could not load YAML'),
+    ('truncated mcap', 'cannot open'),
+    ('unknown type', 'my_pkg/msg/Secret, which ROS 2 Jazzy does not know'),
+])
+def test_broken_bags_are_refused_with_their_fault_and_left_untouched(tmp_path, domain_id, how, said):
+    path = _broken(tmp_path, how)
+    before = _digest(path)
+    for command in ([installed('landing_bringup', 'evaluate'), str(path)],
+                    [installed('landing_bringup', 'land'), '--replay', str(path)]):
+        done = _run(command, tmp_path / 'runs', domain_id if 'land' == command[0].rsplit('/', 1)[1] else None,
+                    timeout=60)
+        assert done.returncode == 2, done.stdout + done.stderr
+        assert said in done.stdout + done.stderr and str(path) in done.stdout + done.stderr
+    assert _digest(path) == before
