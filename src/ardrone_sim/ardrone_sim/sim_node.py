@@ -70,6 +70,9 @@ class SimNode(Node):
 
     def destroy_node(self):
         self.emulator.stop()
+        stats = self.emulator.stats
+        self.get_logger().info(f'stopped: {stats["navdata_sent"]} navdata packets sent, {stats["navdata_dropped"]} '
+                               f'dropped by the scenario, {stats["video_frames_sent"]} video frames')
         return super().destroy_node()
 
 
