@@ -4,10 +4,13 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
+import time
 
 import pytest
 from conftest import WORKSPACE, installed
+from test_landing_e2e import _alive, _children
 from geometry_msgs.msg import TwistStamped
 from landing_bag.bagfile import TYPESTORE, Bag, BagWriter
 from nav_msgs.msg import Odometry
@@ -143,3 +146,30 @@ def test_broken_bags_are_refused_with_their_fault_and_left_untouched(tmp_path, d
         assert done.returncode == 2, done.stdout + done.stderr
         assert said in done.stdout + done.stderr and str(path) in done.stdout + done.stderr
     assert _digest(path) == before
+
+
+def test_an_orchestrator_killed_mid_run_leaves_no_node_running_and_a_readable_bag(tmp_path, domain_id):
+    land = subprocess.Popen([installed('landing_bringup', 'land'), '--record', '--timeout', '60', '--runs-dir',
+                             str(tmp_path), '--domain-id', str(domain_id), '--no-plots'], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, cwd=WORKSPACE)
+    children = []
+    try:
+        for line in land.stdout:
+            if ' approach ' in line:
+                break
+        children = _children(land.pid)
+        land.kill()  # no chance to stop anything itself
+        land.wait(timeout=10)
+        end = time.monotonic() + 20
+        while time.monotonic() < end and any(_alive(pid) for pid, _ in children):
+            time.sleep(0.2)
+        alive = [cmd for pid, cmd in children if _alive(pid)]
+    finally:
+        for pid, _ in children:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+    assert len(children) == 6 and not alive, alive
+    with Bag(next(tmp_path.glob('land-*')) / 'bag') as bag:
+        assert bag.counts['ardrone/imu'] > 100 and bag.counts['aruco_pose/pose'] > 0

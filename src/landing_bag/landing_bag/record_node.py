@@ -1,14 +1,14 @@
 """Records the graph's topics into a rosbag2 bag (mcap by default, sqlite3 on request) as they arrive: serialised
 bytes straight from DDS (raw subscriptions), stamped with this node's clock (sim time under use_sim_time), topics
-picked up as they appear. The bag is closed, and so readable, on Ctrl-C, SIGTERM, an error, or when the process that
-started it dies.
+picked up as they appear. The bag is closed, and so readable, on Ctrl-C, SIGTERM, SIGHUP or an error (the
+orchestrator's children get SIGINT when it dies). Only a SIGKILL of the recorder itself leaves the bag without its
+metadata.yaml.
 
   ros2 run landing_bag record runs/my_flight [--storage sqlite3] [--topics a b ...] [--exclude REGEX ...]
 """
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import signal
 import sys
@@ -31,15 +31,11 @@ class Recorder(Node):
         self.wanted = None if topics is None else {t if t.startswith('/') else '/' + t for t in topics}
         self.exclude = [re.compile(e) for e in exclude]
         self.subscriptions_by_topic: dict = {}
-        self.parent = os.getppid()
         self.create_timer(0.2, self.discover)
         self.discover()
 
     def discover(self) -> None:
         """Subscribe to every new topic that qualifies, with the publishers' reliability (as ros2 bag does)."""
-        if os.getppid() != self.parent:
-            self.get_logger().warning('the process that started the recorder is gone: closing the bag')
-            raise SystemExit(0)
         for topic, types in self.get_topic_names_and_types():
             if topic in self.subscriptions_by_topic or not self._qualifies(topic):
                 continue
@@ -96,12 +92,15 @@ def main(argv=None) -> int:
         return 2
     rclpy.init(args=argv)
     signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGHUP, _interrupt)
     node = Recorder(writer, args.topics, args.exclude)
     try:
         rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException, SystemExit):
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, signal.SIG_IGN)  # a second Ctrl-C must not cut the metadata short
         writer.close()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(writer.counts.items()))
         print(f'record: closed {args.output}: {sum(writer.counts.values())} messages ({counts})', flush=True)

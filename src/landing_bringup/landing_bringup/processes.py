@@ -1,6 +1,7 @@
 """Starting installed ROS executables as child processes with the graph's environment, and stopping them all."""
 from __future__ import annotations
 
+import ctypes
 import os
 import signal
 import socket
@@ -43,8 +44,18 @@ def free_ports(count: int, host: str = '127.0.0.1') -> list[int]:
     return ports
 
 
+PR_SET_PDEATHSIG = 1
+
+
+def _stop_with_parent() -> None:
+    """In the child before exec: SIGINT when the orchestrator dies, however it dies (Linux prctl), so that no node
+    outlives it and the recorder closes its bag."""
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGINT)
+
+
 class ProcessGroup:
-    """Child processes that all stop together: SIGINT first, then SIGKILL after a grace period."""
+    """Child processes that all stop together: SIGINT first, then SIGKILL after a grace period; SIGINT too when
+    this process dies without stopping them."""
 
     def __init__(self, log_dir: Path):
         self.log_dir = log_dir
@@ -53,7 +64,8 @@ class ProcessGroup:
     def start(self, label: str, argv: list[str], env: dict[str, str]) -> subprocess.Popen:
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log = open(self.log_dir / f'{label}.log', 'wb')
-        child = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        child = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                                 preexec_fn=_stop_with_parent)
         log.close()
         self.children[label] = child
         return child
