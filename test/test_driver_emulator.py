@@ -21,7 +21,7 @@ from conftest import installed
 from landing_bringup.processes import free_ports
 
 
-def _frames(channel, state):
+def _frames(channel, state, markers=True):
     """A picture whose brightness tells the channel: 60 for the front camera, 200 for the bottom one."""
     image = np.full((360, 640, 3), 60 if channel == 0 else 200, np.uint8)
     image[:, :int(state.position[2] * 100) % 640] = 0

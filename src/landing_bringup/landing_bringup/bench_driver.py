@@ -57,7 +57,7 @@ class TaggedEmulator(DroneEmulator):
         self.sent_packets[self.sequence] = time.monotonic()
         return data
 
-    def _frames(self, channel, state) -> np.ndarray:
+    def _frames(self, channel, state, markers: bool = True) -> np.ndarray:
         self._frame += 1
         image = np.full((360, 640, 3), 128, np.uint8)
         for bit in range(BITS):
