@@ -27,6 +27,7 @@ setup(
             'bench_dds = landing_bringup.bench_dds:main',
             'bench_driver = landing_bringup.bench_driver:main',
             'bench_sim = landing_bringup.bench_sim:main',
+            'bench_replay = landing_bringup.bench_replay:main',
         ],
     },
 )
