@@ -2,12 +2,14 @@
 landing_ekf, landing_controller), one `land` run per trial: the paper's scenario on its own, and randomised starts
 (1.5-4 m from the pad at 0.5-1 m, any yaw, with the paper's noise, a marker occlusion in one camera, and in some
 runs a gust or a navdata dropout). Prints a progress bar, a table of success rate, landing error, time and time per
-phase; writes JSON. Each run takes about 20-30 s on two cores."""
+phase; writes JSON, and keeps the run folders of the runs that did not land beside it (bench_sim_failures/). Each run
+takes about 20-60 s on two cores."""
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -52,7 +54,8 @@ def _disturbances(rng: np.random.Generator) -> dict:
     return data
 
 
-def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float) -> dict:
+def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float, failures: Path) -> dict:
+    """One land run; the run folder (with the scenario) is kept under failures when it did not land."""
     before = set(runs_dir.glob('land-*'))
     done = subprocess.run([executable('landing_bringup', 'land'), '--scenario', str(scenario), '--quiet',
                            '--no-plots', '--timeout', str(timeout), '--runs-dir', str(runs_dir),
@@ -60,6 +63,12 @@ def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float) -> di
     folder = next(iter(set(runs_dir.glob('land-*')) - before), None)
     summary = json.loads((folder / 'report.json').read_text())['summary'] if folder else {}
     summary['exit_code'] = done.returncode
+    if done.returncode != 0 and folder is not None:
+        kept = failures / scenario.stem
+        shutil.rmtree(kept, ignore_errors=True)
+        shutil.copytree(folder, kept)
+        shutil.copy(scenario, kept / 'scenario.yaml')
+        summary['kept'] = str(kept)
     return summary
 
 
@@ -94,7 +103,8 @@ def main(argv=None) -> int:
                                    ('random starts', False, args.random_runs)):
             trials = []
             for k in range(count):
-                trials.append(_trial(_scenario(k, paper, folder), folder, args.domain_id, args.timeout))
+                trials.append(_trial(_scenario(k, paper, folder), folder, args.domain_id, args.timeout,
+                                     Path(args.out).parent / 'bench_sim_failures'))
                 done = int(30 * (k + 1) / count)
                 print(f'\r{name:17} [{"#" * done}{"." * (30 - done)}] {k + 1}/{count}', end='', file=sys.stderr,
                       flush=True)
