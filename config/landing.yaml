@@ -97,7 +97,8 @@ landing_controller:
     search_yaw_rate: 0.6
     search_bottom_time: 2.0
     search_climb_time: 2.5
-    search_low_altitude: 0.45
+    search_low_altitude: 0.45     # m: first search height (near pads)
+    search_mid_altitude: 1.0      # m: second (far pads); the third is search_altitude
     sigma_known: 0.15
     descend_sigma_max: 0.04
     lost_sigma: 0.08

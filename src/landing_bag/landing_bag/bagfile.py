@@ -1,7 +1,8 @@
 """Reading and writing rosbag2 bags (mcap or sqlite3) through rosbags, as `ros2 bag` on Jazzy writes them: CDR
 messages, metadata version 9. Every way a bag can be broken (no metadata.yaml, unreadable metadata, a missing or
 truncated storage file, a topic of a type Jazzy does not know) becomes a BagError that names the bag and the fault;
-reading never modifies the bag."""
+reading never modifies the bag. Topic names are fully qualified ('/ardrone/imu'), as rosbag2 stores them; a name
+given without its leading slash means the same topic."""
 from __future__ import annotations
 
 import struct
@@ -16,6 +17,11 @@ from rosbags.typesys import Stores, get_typestore
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 METADATA_VERSION = 9  # what rosbag2 on Jazzy writes
+
+
+def qualified(topic: str) -> str:
+    """'/ardrone/imu' for 'ardrone/imu' or '/ardrone/imu': the name rosbag2 and ROS use."""
+    return '/' + topic.lstrip('/')
 
 
 class BagError(ValueError):
@@ -36,8 +42,8 @@ class Bag:
     def __init__(self, path: str | Path, topics: Iterable[str] | None = None):
         self.path = Path(path)
         self._reader = self._open()
-        known = {c.topic: c.msgtype for c in self._reader.connections}
-        wanted = set(known) if topics is None else set(topics)
+        known = {qualified(c.topic): c.msgtype for c in self._reader.connections}
+        wanted = set(known) if topics is None else {qualified(t) for t in topics}
         missing = wanted - set(known)
         if missing:
             self.close()
@@ -49,7 +55,8 @@ class Bag:
                 raise BagError(f'{self.path}: topic {topic} has type {known[topic]}, which ROS 2 Jazzy does not know')
         self.topics = {t: known[t] for t in sorted(wanted)}
         self.start, self.end = self._reader.start_time, self._reader.end_time
-        self.counts = {c.topic: c.msgcount for c in self._reader.connections if c.topic in wanted}
+        self.counts = {qualified(c.topic): c.msgcount for c in self._reader.connections
+                       if qualified(c.topic) in wanted}
 
     def _open(self) -> Reader:
         if not self.path.is_dir():
@@ -81,11 +88,11 @@ class Bag:
 
     def messages(self, start_offset: float = 0.0) -> Iterator[BagMessage]:
         """The selected topics' messages from start_offset seconds after the bag's start, in time order."""
-        connections = [c for c in self._reader.connections if c.topic in self.topics]
+        connections = [c for c in self._reader.connections if qualified(c.topic) in self.topics]
         begin = self.start + int(start_offset * 1e9)
         try:
             for connection, timestamp, data in self._reader.messages(connections=connections, start=begin):
-                yield BagMessage(connection.topic, connection.msgtype, timestamp, bytes(data))
+                yield BagMessage(qualified(connection.topic), connection.msgtype, timestamp, bytes(data))
         except (ReaderError, OSError, ValueError, KeyError) as exc:
             raise BagError(f'{self.path}: unreadable after {self.path.name} started: {exc} (truncated storage?)') \
                 from exc
@@ -118,6 +125,7 @@ class BagWriter:
 
     def write(self, topic: str, msgtype: str, data: bytes, timestamp: int) -> bool:
         """Append one serialised message; False (and the topic in refused) for a type Jazzy does not know."""
+        topic = qualified(topic)
         connection = self._connections.get(topic)
         if connection is None:
             if msgtype not in TYPESTORE.fielddefs:

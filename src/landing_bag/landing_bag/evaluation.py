@@ -9,9 +9,9 @@ import numpy as np
 
 from .bagfile import Bag, BagMessage, decode
 
-IMAGES = 'ardrone/image_raw'
-TOPICS = {'landing/phase': 'phase', 'landing/odom': 'odom', 'sim/ground_truth': 'truth', 'aruco_pose/pose': 'vision',
-          'cmd_vel': 'cmd'}
+IMAGES = '/ardrone/image_raw'
+TOPICS = {'/landing/phase': 'phase', '/landing/odom': 'odom', '/sim/ground_truth': 'truth',
+          '/aruco_pose/pose': 'vision', '/cmd_vel': 'cmd'}
 
 
 def _stamp(header) -> int:

@@ -18,7 +18,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
-from .bagfile import STORAGES, BagError, BagWriter
+from .bagfile import STORAGES, BagError, BagWriter, qualified
 from .messages import message_class
 
 NEVER = ('/rosout', '/parameter_events')  # in every graph; the run folder keeps the logs
@@ -28,7 +28,7 @@ class Recorder(Node):
     def __init__(self, writer: BagWriter, topics: list[str] | None, exclude: list[str]):
         super().__init__('bag_recorder')
         self.writer = writer
-        self.wanted = None if topics is None else {t if t.startswith('/') else '/' + t for t in topics}
+        self.wanted = None if topics is None else {qualified(t) for t in topics}
         self.exclude = [re.compile(e) for e in exclude]
         self.subscriptions_by_topic: dict = {}
         self.create_timer(0.2, self.discover)
@@ -64,9 +64,8 @@ class Recorder(Node):
         return self.wanted is None or topic in self.wanted
 
     def record(self, topic: str, msgtype: str, data: bytes) -> None:
-        name = topic.lstrip('/')
-        if not self.writer.write(name, msgtype, data, self.get_clock().now().nanoseconds):
-            self.get_logger().warning(f'not recording {topic}: {self.writer.refused[name]}', once=True)
+        if not self.writer.write(topic, msgtype, data, self.get_clock().now().nanoseconds):
+            self.get_logger().warning(f'not recording {topic}: {self.writer.refused[topic]}', once=True)
 
 
 def parse_args(argv):

@@ -22,9 +22,9 @@ def test_both_storages_round_trip_rclpy_messages(tmp_path, storage, suffix):
     assert any(p.suffix == suffix for p in path.iterdir())
     assert 'version: 9' in (path / 'metadata.yaml').read_text()
     with Bag(path) as bag:
-        assert bag.topics['ardrone/imu'] == 'sensor_msgs/msg/Imu' and bag.counts['ardrone/imu'] == 400
+        assert bag.topics['/ardrone/imu'] == 'sensor_msgs/msg/Imu' and bag.counts['/ardrone/imu'] == 400
         assert bag.start == T0 and bag.duration == pytest.approx(3.99, abs=0.02)
-        imus = [m for m in bag.messages() if m.topic == 'ardrone/imu']
+        imus = [m for m in bag.messages() if m.topic == '/ardrone/imu']
     assert [m.timestamp for m in imus] == sorted(m.timestamp for m in imus)
     back = deserialize_message(imus[7].data, Imu)  # rclpy reads what rosbags stored
     assert (back.header.stamp.sec, back.header.stamp.nanosec) == divmod(T0 + 70_000_000, 1_000_000_000)
@@ -33,9 +33,9 @@ def test_both_storages_round_trip_rclpy_messages(tmp_path, storage, suffix):
 
 def test_topic_selection_and_start_offset(tmp_path):
     with Bag(write_flight(tmp_path / 'bag'), topics=['aruco_pose/pose']) as bag:
-        assert list(bag.topics) == ['aruco_pose/pose']
+        assert list(bag.topics) == ['/aruco_pose/pose']  # given without its slash
         assert len(list(bag.messages(start_offset=2.0))) == 10
-    with pytest.raises(BagError, match='no topic nope in the bag'):
+    with pytest.raises(BagError, match='no topic /nope in the bag'):
         Bag(tmp_path / 'bag', topics=['nope'])
 
 
@@ -78,16 +78,16 @@ def test_a_topic_of_a_type_jazzy_does_not_know_is_named(tmp_path):
     with Writer(path, version=9) as writer:
         writer.add_connection('ardrone/imu', 'sensor_msgs/msg/Imu', typestore=TYPESTORE)
         writer.add_connection('secret', 'my_pkg/msg/Secret', msgdef='int32 a', rihs01='RIHS01_' + '0' * 64)
-    with pytest.raises(BagError, match='topic secret has type my_pkg/msg/Secret, which ROS 2 Jazzy does not know'):
+    with pytest.raises(BagError, match='topic /secret has type my_pkg/msg/Secret, which ROS 2 Jazzy does not know'):
         Bag(path)
     with Bag(path, topics=['ardrone/imu']) as bag:  # the rest of the bag stays usable
-        assert bag.counts['ardrone/imu'] == 0
+        assert bag.counts['/ardrone/imu'] == 0
 
 
 def test_the_writer_refuses_unknown_types_and_existing_bags(tmp_path):
     writer = BagWriter(tmp_path / 'bag', 'sqlite3')
     assert not writer.write('secret', 'my_pkg/msg/Secret', b'\x00\x01\x00\x00', 1)
-    assert writer.refused == {'secret': 'unknown type my_pkg/msg/Secret'}
+    assert writer.refused == {'/secret': 'unknown type my_pkg/msg/Secret'}
     writer.close()
     with pytest.raises(BagError, match='cannot create'):
         BagWriter(tmp_path / 'bag')

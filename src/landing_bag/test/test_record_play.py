@@ -84,11 +84,11 @@ def test_the_recorder_writes_what_the_graph_publishes_and_closes_on_ctrl_c(tmp_p
     assert child.returncode == 0, log
     assert 'closed' in log
     with Bag(out) as bag:
-        assert set(bag.topics) == {'ardrone/imu', 'landing/phase'}
+        assert set(bag.topics) == {'/ardrone/imu', '/landing/phase'}
         messages = list(bag.messages())
-    stamps = [decode(m).header.stamp.sec for m in messages if m.topic == 'ardrone/imu']
+    stamps = [decode(m).header.stamp.sec for m in messages if m.topic == '/ardrone/imu']
     assert len(stamps) >= 45 and stamps == sorted(stamps)
-    assert [decode(m).data for m in messages if m.topic == 'landing/phase'] == [f'phase {k}' for k in range(0, 50, 10)]
+    assert [decode(m).data for m in messages if m.topic == '/landing/phase'] == [f'phase {k}' for k in range(0, 50, 10)]
 
 
 def test_the_recorder_refuses_an_existing_folder(tmp_path, process_env):
@@ -132,4 +132,4 @@ def test_the_player_refuses_a_broken_bag_with_exit_2(tmp_path, process_env, how)
     done = subprocess.run([_executable('play'), str(bag), *args], env=process_env, capture_output=True, text=True,
                           timeout=30)
     assert done.returncode == 2
-    assert ('missing metadata.yaml' if how == 'no metadata' else 'no topic nope') in done.stderr
+    assert ('missing metadata.yaml' if how == 'no metadata' else 'no topic /nope') in done.stderr

@@ -32,6 +32,10 @@ from .plots import write_plots
 from .processes import ProcessGroup, executable, free_ports, graph_environment
 
 
+# Left out of --record: the per-camera copies of ardrone/image_raw (the same frames again) and the debug image.
+RECORD_EXCLUDE = ('^/ardrone/(front|bottom)/', '^/aruco_pose/debug_image$')
+
+
 def _share(package: str, *parts: str) -> Path:
     return Path(get_package_share_directory(package), *parts)
 
@@ -130,7 +134,7 @@ def main(argv=None) -> int:
     children = ProcessGroup(run_dir)
     if args.record:
         children.start('record', [executable('landing_bag', 'record'), str(run_dir / 'bag'), '--storage',
-                                  args.storage], env)
+                                  args.storage, '--exclude', *RECORD_EXCLUDE], env)
     for label, command in argv_of.items():
         children.start(label, command, env)
     rclpy.init()

@@ -10,14 +10,14 @@ import json
 import time
 from pathlib import Path
 
-from landing_bag.bagfile import Bag, BagError
+from landing_bag.bagfile import Bag, BagError, qualified
 from landing_bag.evaluation import IMAGES, evaluate
 
 from .plots import write_plots
 from .processes import ProcessGroup, executable
 
-INPUTS = ('ardrone/image_raw', 'ardrone/camera_info', 'ardrone/imu', 'ardrone/velocity', 'ardrone/sonar',
-          'sim/ground_truth')
+INPUTS = ('/ardrone/image_raw', '/ardrone/camera_info', '/ardrone/imu', '/ardrone/velocity', '/ardrone/sonar',
+          '/sim/ground_truth')
 SIM_TIME = ['-p', 'use_sim_time:=true']
 
 
@@ -38,7 +38,7 @@ def commands(args, params: str, pad: str, topics: list[str], run_dir: Path) -> d
 def run(args, params: str, pad: str, run_dir: Path, env: dict, interrupted: list) -> int:
     try:
         with Bag(args.replay) as source:
-            topics = args.topics or [t for t in INPUTS if t in source.topics]
+            topics = [qualified(t) for t in args.topics] if args.topics else [t for t in INPUTS if t in source.topics]
             Bag(args.replay, topics).close()  # refuse unknown or missing topics before anything starts
             recorded, recorded_series = evaluate(Bag(args.replay, [t for t in source.topics if t != IMAGES]),
                                                  frames=source.counts.get(IMAGES, 0))

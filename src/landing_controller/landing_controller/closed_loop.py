@@ -45,14 +45,21 @@ class Outcome:
     max_tilt_command: float
 
 
+FRONT_FY_720P = 1136.0  # px, the front calibration's focal length at 720p
+PAD_SIZE = 0.13         # m, the paper's marker
+MIN_MARKER_PX = 8.0     # px of foreshortened marker height the detector needs
+
+
 def front_sees(rel_body: np.ndarray) -> bool:
-    """The pad (body-frame offset from the front camera) is in the front camera's view and close enough."""
+    """The pad (body-frame offset from the front camera) is in the front camera's view (its calibration: 13.5 deg
+    above the axis, 21.5 below, 29 to each side) and tall enough in the 720p image to be detected."""
     x, y, z = rel_body
     if x <= 0.05:
         return False
     below = math.degrees(math.atan2(-z, x))
     side = math.degrees(math.atan2(abs(y), x))
-    return -10.0 < below < 30.0 and side < 35.0 and np.linalg.norm(rel_body) < 3.5
+    height_px = PAD_SIZE * FRONT_FY_720P / np.linalg.norm(rel_body) * math.sin(math.radians(max(below, 0.0)))
+    return -13.5 < below < 21.5 and side < 29.0 and height_px >= MIN_MARKER_PX
 
 
 def bottom_sees(rel_body: np.ndarray) -> bool:

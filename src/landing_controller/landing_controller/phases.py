@@ -3,8 +3,9 @@
   idle --start--> takeoff (if landed) --flying--> search --pad estimated--> approach --close, or the pad leaves the
   front view--> align --centred and still--> descend --below the cut-off height--> touchdown --landed--> landed
 
-- search: the marker was never seen: at three heights in turn (where it is, low, high), a full turn with the front
-  camera and a look down with the bottom one, until the filter has a pad.
+- search: the marker was never seen: at three heights in turn (low, where the front camera sees the nearest pads;
+  middle, where it sees the far ones; high, where the bottom camera's footprint is widest), a full turn with the
+  front camera and a look down with the bottom one, until the filter has a pad.
 - approach: front camera; fly to a point above the pad at the approach height, facing it.
 - align: bottom camera; fly over the pad and hold there, yaw along the pad's axes if asked; when the estimate says
   the bottom camera should see the pad (within `bottom_view` x height of it) but its covariance keeps growing (it
@@ -65,7 +66,8 @@ class ControllerConfig:
     search_yaw_rate: float = 0.6         # rad/s
     search_bottom_time: float = 2.0      # s of looking down with the bottom camera after each turn
     search_climb_time: float = 2.5       # s to reach the next search height
-    search_low_altitude: float = 0.45    # m: the second search height (the front camera sees nearer pads)
+    search_low_altitude: float = 0.45    # m: the first search height (the front camera sees pads from 1.3 m)
+    search_mid_altitude: float = 1.0     # m: the second (it sees pads 2.8-4.5 m away, under 21.5 deg and tall enough)
     sigma_known: float = 0.15            # m: the pad is known when the position sigma is below this
     descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate
     lost_sigma: float = 0.08             # m: the marker counts as lost above this
@@ -218,15 +220,15 @@ class LandingController:
             return HOVER
         if self._timed_out(t, self.c.search_timeout):
             return HOVER
-        # At each search height in turn (where it is, low, high; by the sonar): a full turn with the front camera,
-        # then a look straight down with the bottom camera. Low, the front camera sees nearer pads; high, the bottom
-        # camera's footprint is larger.
+        # At each search height in turn (low, middle, high; by the sonar): a full turn with the front camera, then a
+        # look straight down with the bottom camera. The front camera looks at most 21.5 deg down: low, it sees the
+        # nearest pads; higher, far pads look less foreshortened; high, the bottom camera's footprint is widest.
         turn = 2 * math.pi / self.c.search_yaw_rate
         stage = turn + self.c.search_bottom_time + self.c.search_climb_time
         k, into = divmod(t - self.since, stage)
-        height = (None, self.c.search_low_altitude, self.c.search_altitude)[int(k) % 3]
+        height = (self.c.search_low_altitude, self.c.search_mid_altitude, self.c.search_altitude)[int(k) % 3]
         climb = 0.0
-        if height is not None and self._altitude is not None:
+        if self._altitude is not None:
             climb = float(np.clip(self.c.kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
                                   self.c.limits.control_vz_max))
         if into < self.c.search_climb_time:

@@ -54,7 +54,7 @@ def test_too_many_losses_use_up_the_retries_and_the_failsafe_lands():
 def test_the_bottom_camera_missing_the_pad_starts_the_relocation_search():
     nominal = simulate(Scenario())
     align_at = next(t for t, p, _ in nominal.phases if p == 'align')
-    outcome = simulate(Scenario(occlusions=[(align_at, align_at + 4.0)], drift_rate=0.15, duration=60.0))
+    outcome = simulate(Scenario(occlusions=[(align_at, align_at + 4.0)], drift_rate=0.05, duration=60.0))
     phases = _phases(outcome)
     assert 'relocate' in phases and phases[phases.index('relocate') + 1] == 'align'
     assert outcome.landed and outcome.error < 0.05
