@@ -105,13 +105,15 @@ landing_controller:
     lost_hold: 1.0
     bottom_view: 0.15             # footprint radius per height: the 130 mm pad whole in the 640x360 bottom view
     blind_time: 2.5               # s of dead reckoning in align before relocating
+    relocate_step: 0.25           # m: growth of each relocation square (within the footprint at search_altitude)
+    relocate_leg_time: 2.5        # s per corner
     max_retries: 3
     estimate_timeout: 0.3
     takeoff_timeout: 10.0
     search_timeout: 60.0
     approach_timeout: 30.0
     align_timeout: 20.0
-    relocate_timeout: 20.0
+    relocate_timeout: 30.0
     descend_timeout: 20.0
     touchdown_timeout: 6.0
     battery_min: 0.15

@@ -80,7 +80,9 @@ def _table(name: str, trials: list[dict]) -> dict:
     for t in landed:
         for (t0, phase), (t1, _) in zip(t['phases'], t['phases'][1:]):
             per_phase[phase].append(t1 - t0)
+    unsafe = [t for t in trials if t.get('unsafe') or not t.get('phases')]  # no report: counted unsafe
     return {'set': name, 'runs': len(trials), 'landed': len(landed), 'success_rate': len(landed) / max(len(trials), 1),
+            'unsafe': len(unsafe), 'unsafe_events': [t.get('unsafe') for t in unsafe],
             'error_mean_m': float(np.mean(errors)) if errors else None,
             'error_max_m': float(np.max(errors)) if errors else None,
             'time_mean_s': float(np.mean(times)) if times else None,
@@ -110,13 +112,13 @@ def main(argv=None) -> int:
                       flush=True)
             print(file=sys.stderr)
             results.append(_table(name, trials))
-    print(f'{"set":17} {"runs":>5} {"landed":>7} {"error mean":>11} {"max":>8} {"time mean":>10}')
+    print(f'{"set":17} {"runs":>5} {"landed":>7} {"unsafe":>7} {"error mean":>11} {"max":>8} {"time mean":>10}')
     for r in results:
         fmt = lambda v, scale=100, unit='cm': '-' if v is None else f'{scale * v:.1f} {unit}'  # noqa: E731
-        print(f'{r["set"]:17} {r["runs"]:5d} {100 * r["success_rate"]:6.0f}% {fmt(r["error_mean_m"]):>11} '
+        print(f'{r["set"]:17} {r["runs"]:5d} {100 * r["success_rate"]:6.0f}% {r["unsafe"]:7d} {fmt(r["error_mean_m"]):>11} '
               f'{fmt(r["error_max_m"]):>8} {fmt(r["time_mean_s"], 1, "s"):>10}')
         print(f'{"":17} per phase: ' + ', '.join(f'{k} {v:.1f} s' for k, v in r['phase_mean_s'].items()))
-    print(f'{"paper (2017)":17} {10:5d} {100:6d}% {"6.0 cm":>11} {"":>8} {"16.5 s":>10}')
+    print(f'{"paper (2017)":17} {10:5d} {100:6d}% {"":>7} {"6.0 cm":>11} {"":>8} {"16.5 s":>10}')
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({'results': results, 'arguments': vars(args)}, indent=1))

@@ -246,6 +246,31 @@ def _died(children: ProcessGroup) -> str:
     return 'a node died: ' + '; '.join(lines)
 
 
+UNSAFE_RADIUS = 0.25  # m: touching down farther than this from the pad centre misses a pad of the paper's size
+GROUND = 0.06         # m: base_link this low is the skids on the ground
+
+
+def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -> list[str]:
+    """What the ground truth shows went dangerously: ground contact before the land command, touching down off the
+    pad, leaving the geofence, an emergency (the simulator's truth then has an infinite covariance)."""
+    truth = s['truth']
+    events = []
+    if not truth:
+        return events
+    land_at = next((t for t, p in s['phase'] if p in ('touchdown', 'landed', 'aborted')), math.inf)
+    airborne = next((r[0] for r in truth if r[3] > 0.2), None)
+    if airborne is not None and any(airborne < r[0] < land_at and r[3] < GROUND for r in truth):
+        events.append('touched the ground before the land command')
+    if landing_error is not None and landing_error > UNSAFE_RADIUS:
+        events.append(f'touched down {landing_error:.2f} m from the pad centre')
+    farthest = max(math.hypot(r[1], r[2]) for r in truth)
+    if farthest > geofence:
+        events.append(f'flew {farthest:.1f} m from the pad')
+    if any(r[7] is None for r in truth):
+        events.append('the drone went into emergency')
+    return events
+
+
 def _report(monitor: Monitor, outcome: str, code: int, args, run_dir: Path) -> dict:
     s = monitor.series
     phases = s['phase']
@@ -257,6 +282,7 @@ def _report(monitor: Monitor, outcome: str, code: int, args, run_dir: Path) -> d
         error = math.hypot(x, y)
     summary = {'outcome': outcome, 'exit_code': code,
                'landing_error_m': None if error is None else round(error, 4),
+               'unsafe': unsafe_events(s, error),
                'time_s': None if start is None or end is None else round(end - start, 2),
                'phases': [(round(t, 2), p) for t, p in phases]}
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -74,13 +74,15 @@ class ControllerConfig:
     lost_hold: float = 1.0               # s
     bottom_view: float = 0.15            # m of footprint radius per m of height where the bottom camera sees a pad
     blind_time: float = 2.5              # s: align flies to the pad on dead reckoning this long at most
+    relocate_step: float = 0.25          # m: how much each relocation square grows
+    relocate_leg_time: float = 2.5       # s per corner of the relocation squares
     max_retries: int = 3
     estimate_timeout: float = 0.3        # s
     takeoff_timeout: float = 10.0
     search_timeout: float = 60.0
     approach_timeout: float = 30.0
     align_timeout: float = 20.0
-    relocate_timeout: float = 20.0
+    relocate_timeout: float = 30.0       # two squares and most of a third
     descend_timeout: float = 20.0
     touchdown_timeout: float = 6.0
     battery_min: float = 0.15            # fraction: below, land now
@@ -275,10 +277,13 @@ class LandingController:
             return HOVER
         if self._timed_out(t, self.c.relocate_timeout) or est is None:
             return HOVER
-        # Climb over where the pad should be (the footprint grows with height), then an expanding square around it.
-        leg = int((t - self.since) / 3.0)
-        size = 0.25 * (1 + (leg - 1) // 5) if leg else 0.0
-        corner = [(1, 0), (1, 1), (-1, 1), (-1, -1), (1, -1)][(leg - 1) % 5]
+        # Climb over where the pad should be (the footprint grows with height), then the corners of squares growing
+        # by relocate_step: a square's side stays within the bottom footprint at the search height, so nothing is
+        # skipped.
+        leg = int((t - self.since) / self.c.relocate_leg_time)
+        ring = 0 if leg == 0 else 1 + (leg - 1) // 4
+        corner = [(0, 0), (1, 1), (-1, 1), (-1, -1), (1, -1)][0 if leg == 0 else 1 + (leg - 1) % 4]
+        size = self.c.relocate_step * ring
         target = np.array([size * corner[0], size * corner[1], self.c.search_altitude])
         return self._fly(est, target, self._pad_yaw(est))
 

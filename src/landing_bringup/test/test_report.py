@@ -1,0 +1,34 @@
+"""What the run report calls unsafe, from the ground truth of a run."""
+import math
+
+from landing_bringup.land import unsafe_events
+
+
+def _truth(points):
+    """Rows as the report keeps them: t, x, y, z, yaw, vx, vy, sigma (None: the drone in emergency)."""
+    return [(t, x, y, z, 0.0, 0.0, 0.0, 0.0) for t, x, y, z in points]
+
+
+def _series(points, phases):
+    return {'truth': _truth(points), 'phase': phases}
+
+
+def test_a_clean_landing_is_safe():
+    s = _series([(0, -2, -1, 0.8), (5, 0, 0, 0.8), (8, 0.01, 0, 0.2), (9, 0.01, 0, 0.05)],
+                [(0, 'idle'), (1, 'approach'), (8.5, 'touchdown'), (9.5, 'landed')])
+    assert unsafe_events(s, 0.01) == []
+
+
+def test_ground_contact_before_the_land_command_a_miss_a_fly_away_and_an_emergency():
+    s = _series([(0, -2, -1, 0.8), (3, -1, 0, 0.05), (4, 6, 0, 0.8), (9, 0.4, 0, 0.05)],
+                [(0, 'idle'), (1, 'approach'), (8.5, 'touchdown'), (9.5, 'landed')])
+    s['truth'][1] = s['truth'][1][:7] + (None,)
+    events = unsafe_events(s, math.hypot(0.4, 0.0))
+    assert events == ['touched the ground before the land command', 'touched down 0.40 m from the pad centre',
+                      'flew 6.0 m from the pad', 'the drone went into emergency']
+
+
+def test_a_drone_that_starts_on_the_ground_is_not_flagged_before_take_off():
+    s = _series([(0, -1, 0, 0.05), (2, -1, 0, 0.5), (5, 0, 0, 0.8), (9, 0, 0, 0.05)],
+                [(0, 'idle'), (0.5, 'takeoff'), (8.5, 'touchdown'), (9.5, 'landed')])
+    assert unsafe_events(s, 0.0) == []
