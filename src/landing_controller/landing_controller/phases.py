@@ -7,10 +7,11 @@
   middle, where it sees the far ones; high, where the bottom camera's footprint is widest), a full turn with the
   front camera and a look down with the bottom one, until the filter has a pad.
 - approach: front camera; fly to a point above the pad at the approach height, facing it.
-- align: bottom camera; fly over the pad and hold there, yaw along the pad's axes if asked; when the estimate says
-  the bottom camera should see the pad (within `bottom_view` x height of it) but its covariance keeps growing (it
-  does not), or after `blind_time` without seeing it, relocate: climb to the search height over where the pad
-  should be, where the footprint is larger, then fly an expanding square around it.
+- align: bottom camera; fly over the pad and hold there, yaw along the pad's axes if asked (once the bottom camera
+  sees the pad, not on dead reckoning); when the estimate says the bottom camera should see the pad (within
+  `bottom_view` x height of it) but its covariance keeps growing (it does not), or after `blind_time` without
+  seeing it, relocate (a retry): climb to the search height over where the pad should be, where the footprint is
+  larger, then fly squares growing around it.
 - descend: only inside the acceptance radius, only slowly, and only while the estimate is sure; the descent rate is
   scaled by the error; outside the retreat radius it climbs back to align (a retry).
 - touchdown: below the cut-off height, the land command (the ground effect makes the last centimetres uncontrollable).
@@ -18,7 +19,7 @@
   battery low); the failsafe lands in place or hovers.
 
 Loss handling: no estimate for `estimate_timeout` -> hover; marker lost (covariance above `lost_sigma`) during align
-or descend -> hold `lost_hold` s, then climb to the search height and retry, up to `max_retries` times.
+or descend -> hold `lost_hold` s, then relocate or align again, up to `max_retries` times in all.
 Nothing here imports rclpy; node.py feeds it landing/odom, ardrone/state and the battery, and sends what it decides.
 """
 from __future__ import annotations
@@ -261,15 +262,17 @@ class LandingController:
         if self._timed_out(t, self.c.align_timeout) or est is None:
             return HOVER
         if self._lost(t, est) and (self._in_bottom_view(est) or t - self._lost_since >= self.c.blind_time):
-            self._enter('relocate', t, 'the bottom camera does not see the pad')
-            return HOVER
+            return self._retry(t, 'the bottom camera does not see the pad', then='relocate')
         error = float(np.linalg.norm(est.position[:2]))
         still = error < self.c.acceptance_radius and np.linalg.norm(est.velocity[:2]) < self.c.still_speed
         self._still_since = (self._still_since or t) if still else None
         if still and est.sigma < self.c.descend_sigma_max and t - self._still_since >= self.c.still_time:
             self._enter('descend', t, 'centred and still')
             return HOVER
-        return self._fly(est, np.array([0.0, 0.0, self.c.approach_altitude]), self._pad_yaw(est))
+        # Keep the heading while flying blind: turning then adds to the dead-reckoning error (a run turned 0.6 rad
+        # over the blind stretch and arrived 25 cm off, its flow bias estimate spoilt by the correcting fix).
+        yaw = self._pad_yaw(est) if est.sigma <= self.c.lost_sigma else None
+        return self._fly(est, np.array([0.0, 0.0, self.c.approach_altitude]), yaw)
 
     def _relocate(self, t, est, drone_state):
         if est is not None and est.sigma < self.c.lost_sigma * 0.75:
@@ -325,12 +328,13 @@ class LandingController:
         self._lost_since = self._lost_since or t
         return t - self._lost_since >= self.c.lost_hold
 
-    def _retry(self, t: float, why: str) -> Command:
+    def _retry(self, t: float, why: str, then: str = 'align') -> Command:
+        """Another try (align again, or relocate) while retries last; abort when they are used up."""
         self.retries += 1
         if self.retries > self.c.max_retries:
             self._enter('aborted', t, f'{why}; {self.c.max_retries} retries used')
         else:
-            self._enter('align', t, f'{why}: retry {self.retries} of {self.c.max_retries}')
+            self._enter(then, t, f'{why}: retry {self.retries} of {self.c.max_retries}')
         return HOVER
 
     def _pad_yaw(self, est: Estimate) -> float | None:
