@@ -18,8 +18,8 @@ from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import Writer
 from sensor_msgs.msg import Imu, Range
 
-RECORDED_TOPICS = {'ardrone/image_raw', 'ardrone/imu', 'ardrone/velocity', 'ardrone/sonar', 'aruco_pose/pose',
-                   'landing/odom', 'landing/phase', 'sim/ground_truth', 'cmd_vel'}
+RECORDED_TOPICS = {'/ardrone/image_raw', '/ardrone/imu', '/ardrone/velocity', '/ardrone/sonar', '/aruco_pose/pose',
+                   '/landing/odom', '/landing/phase', '/sim/ground_truth', '/cmd_vel'}
 
 
 def _run(args, tmp, domain=None, timeout=240):
@@ -48,7 +48,7 @@ def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(
     folder, live = recorded
     with Bag(folder / 'bag') as bag:
         assert RECORDED_TOPICS <= set(bag.topics)
-        assert bag.topics['ardrone/image_raw'] == 'sensor_msgs/msg/Image'
+        assert bag.topics['/ardrone/image_raw'] == 'sensor_msgs/msg/Image'
     assert any(p.suffix == '.mcap' for p in (folder / 'bag').iterdir())
     done = _run([installed('landing_bringup', 'evaluate'), str(folder / 'bag')], tmp_path)
     assert done.returncode == 0, done.stderr
@@ -101,7 +101,7 @@ def test_a_bag_written_through_rosbags_from_rclpy_messages_replays(tmp_path, dom
     folder = next(tmp_path.glob('replay-*'))
     with Bag(folder / 'bag') as bag:
         counts = bag.counts
-    assert counts['ardrone/imu'] >= 190 and counts['sim/ground_truth'] >= 38  # played, then recorded again
+    assert counts['/ardrone/imu'] >= 190 and counts['/sim/ground_truth'] >= 38  # played, then recorded again
 
 
 def _digest(folder):
@@ -172,4 +172,4 @@ def test_an_orchestrator_killed_mid_run_leaves_no_node_running_and_a_readable_ba
                 pass
     assert len(children) == 6 and not alive, alive
     with Bag(next(tmp_path.glob('land-*')) / 'bag') as bag:
-        assert bag.counts['ardrone/imu'] > 100 and bag.counts['aruco_pose/pose'] > 0
+        assert bag.counts['/ardrone/imu'] > 100 and bag.counts['/aruco_pose/pose'] > 0
