@@ -13,6 +13,7 @@ from ardrone_sim.emulator import DroneEmulator, EmulatorConfig
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
+from rclpy.time import Time
 from sensor_msgs.msg import BatteryState, Image, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
@@ -167,6 +168,14 @@ def test_video_frames_and_the_camera_switch(graph):
     assert graph.wait(lambda: graph.emulator.settings['video:video_channel'] == '1')
     assert graph.wait(lambda: graph.seen['image'][-1].header.frame_id == 'ardrone_bottom_optical' and
                       np.frombuffer(graph.seen['image'][-1].data, np.uint8)[-3] > 150)
+    again = graph.camera.call_async(SetBool.Request(data=True))  # the camera it already has: nothing to wait for
+    assert graph.wait(again.done) and again.result().success
+    time.sleep(1.5)
+    images = graph.seen['image'][count:]
+    assert all((np.frombuffer(m.data, np.uint8)[-3] > 150) == (m.header.frame_id == 'ardrone_bottom_optical')
+               for m in images)  # no frame mislabelled
+    stamps = [Time.from_msg(m.header.stamp).nanoseconds * 1e-9 for m in images]
+    assert max(np.diff(stamps)) < 0.3  # the decoder runs on across the switch: no wait for the next IDR
     assert any('CONFIG_IDS' in c for c in graph.emulator.received)
 
 

@@ -48,7 +48,6 @@ class DroneLink:
         self._nav.bind(('', navdata_local_port))
         self._nav.settimeout(0.1)
         self.navdata_local_port = self._nav.getsockname()[1]
-        self.video_reset = threading.Event()
         self._threads = [threading.Thread(target=self._control_loop, name='ardrone-at', daemon=True),
                          threading.Thread(target=self._navdata_loop, name='ardrone-navdata', daemon=True)]
         if video:
@@ -144,9 +143,6 @@ class DroneLink:
         framer, decoder = PaveFramer(), VideoDecoder()
         idle_since = time.monotonic()
         while not self._stop.is_set():
-            if self.video_reset.is_set():  # camera switched: the next picture starts at an IDR
-                self.video_reset.clear()
-                decoder.reset()
             try:
                 data = conn.recv(65536)
             except socket.timeout:

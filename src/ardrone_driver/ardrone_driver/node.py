@@ -22,6 +22,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from . import conversions
 from .at_commands import session_ids
+from .camera_switch import CameraSwitch
 from .control import Controller
 from .conversions import HOVER, pcmd_from_twist
 from .link import DroneLink
@@ -74,8 +75,8 @@ class ArdroneDriver(Node):
                                                                                     'ardrone_bottom.yaml'),
                                             p['bottom_camera_frame']),
         }
-        self.camera = 'front'
-        self._switch: tuple[str, int] | None = None
+        self.switch = CameraSwitch('front', p['switch_settle'])
+        self._configs_before_switch = 0
         self.capture_clock = CaptureClock(p['video_min_latency'])
         ids = session_ids()
         self.controller = Controller(ids, p['command_timeout'], p['navdata_timeout'],
@@ -100,7 +101,7 @@ class ArdroneDriver(Node):
         self.create_subscription(Empty, 'ardrone/reset', self.on_reset, 10)
         self.create_service(SetBool, 'ardrone/camera', self.on_camera)
         self.create_service(Trigger, 'ardrone/flat_trim', self.on_flat_trim)
-        self.counters = {'navdata': 0, 'frames': 0, 'bad_cmd_vel': 0}
+        self.counters = {'navdata': 0, 'frames': 0, 'frames_dropped_switching': 0, 'bad_cmd_vel': 0}
         self._state = ''
         self._last_battery = 0.0
         self._warned_bad_cmd = 0.0
@@ -133,6 +134,8 @@ class ArdroneDriver(Node):
             'command_timeout': (0.5, 'no cmd_vel for this long -> hover, s', (0.05, 5.0)),
             'navdata_timeout': (1.0, 'no navdata for this long -> disconnected, s', (0.2, 10.0)),
             'video_min_latency': (0.075, 'smallest delay from capture to arrival of a frame, s', (0.0, 1.0)),
+            'switch_settle': (0.25, 'frames dropped for this long after a camera switch is acknowledged (the '
+                                    'largest video latency), s', (0.0, 2.0)),
             'front_calibration': ('', 'front camera calibration YAML (empty: the installed one)', None),
             'bottom_calibration': ('', 'bottom camera calibration YAML (empty: the installed one)', None),
             'base_frame': ('base_link', 'frame of Imu, velocity and sonar', None),
@@ -201,24 +204,23 @@ class ArdroneDriver(Node):
     def on_camera(self, request, response):
         camera = 'bottom' if request.data else 'front'
         with self.link.lock:
-            self.controller.configs.put('video:video_channel', 1 if request.data else 0)
-            self._switch = (camera, len(self.controller.configs.done))
+            self.controller.configs.put('video:video_channel', 1 if request.data else 0)  # idempotent on the drone
+            if self.switch.request(camera):
+                self._configs_before_switch = len(self.controller.configs.done)
         response.success, response.message = True, f'switching the stream to the {camera} camera'
         return response
 
-    def _camera_switched(self) -> None:
-        """Relabel the stream once the drone has acknowledged the switch; until then frames are the old camera's."""
+    def _camera_of(self, frame: DecodedFrame, received: float) -> str | None:
+        """The camera frame shows, or None while a switch is in progress (CameraSwitch says why)."""
         with self.link.lock:
-            if self._switch is None:
-                return
-            camera, done_before = self._switch
-            acknowledged = 'video:video_channel' in self.controller.configs.done[done_before:]
-            if acknowledged:
-                self._switch = None
-        if acknowledged:
-            self.camera = camera
+            before = self.switch.camera
+            if self.switch.pending is not None and \
+                    'video:video_channel' in self.controller.configs.done[self._configs_before_switch:]:
+                self.switch.acknowledged(time.monotonic())
+            camera = self.switch.label(frame.stream_id, received)
+        if camera is not None and camera != before:
             self.capture_clock.reset()
-            self.link.video_reset.set()
+        return camera
 
     def on_flat_trim(self, _request, response):
         with self.link.lock:
@@ -289,17 +291,20 @@ class ArdroneDriver(Node):
             self.get_logger().error(f'frame not published: {type(exc).__name__}: {exc}')
 
     def _publish_frame(self, frame: DecodedFrame, received: float) -> None:
-        self._camera_switched()
+        camera = self._camera_of(frame, received)
+        if camera is None:
+            self.counters['frames_dropped_switching'] += 1
+            return
         self.counters['frames'] += 1
         now_ns = self.get_clock().now().nanoseconds
         received_ns = now_ns - int((time.monotonic() - received) * 1e9)
         stamp = Time(nanoseconds=self.capture_clock.capture_ns(frame.timestamp_ms, received_ns)).to_msg()
-        info = self.infos[self.camera]
+        info = self.infos[camera]
         h, w = frame.image.shape[:2]
         msg = Image(height=h, width=w, encoding='rgb8', is_bigendian=0, step=w * 3, data=frame.image.tobytes())
         msg.header.stamp, msg.header.frame_id = stamp, info.header.frame_id
         info.header.stamp = stamp
-        for image_topic, info_topic in (('image', 'info'), (self.camera + '_image', self.camera + '_info')):
+        for image_topic, info_topic in (('image', 'info'), (camera + '_image', camera + '_info')):
             self.pub[image_topic].publish(msg)
             self.pub[info_topic].publish(info)
 

@@ -116,11 +116,6 @@ class VideoDecoder:
         self.errors = 0
         self.last_error = ''
 
-    def reset(self) -> None:
-        """A new stream (reconnect, camera switch): wait for the next IDR."""
-        self._codec = av.CodecContext.create('h264', 'r')
-        self._seen_idr = False
-
     def decode(self, frame: PaveFrame) -> list[DecodedFrame]:
         if frame.header['video_codec'] != CODEC_H264:
             self.errors += 1

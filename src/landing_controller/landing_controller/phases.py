@@ -178,7 +178,7 @@ class LandingController:
             self._actions.append('land' if self.c.failsafe == 'land' else 'hover')
         if phase == 'takeoff':
             self._actions.append('takeoff')
-        if phase in ('search', 'approach'):
+        if phase == 'search' or (phase == 'approach' and self._camera != 'front'):  # search: whatever the stream shows
             self._actions.append('camera_front')
             self._camera = 'front'
         if phase == 'align' and self._camera != 'bottom':
