@@ -63,6 +63,7 @@ def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float, failu
     folder = next(iter(set(runs_dir.glob('land-*')) - before), None)
     summary = json.loads((folder / 'report.json').read_text())['summary'] if folder else {}
     summary['exit_code'] = done.returncode
+    summary['scenario'] = yaml.safe_load(scenario.read_text())
     if done.returncode != 0 and folder is not None:
         kept = failures / scenario.stem
         shutil.rmtree(kept, ignore_errors=True)
@@ -72,22 +73,26 @@ def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float, failu
     return summary
 
 
+TRIAL_KEYS = ('scenario', 'outcome', 'exit_code', 'landing_error_m', 'time_s', 'unsafe', 'kept')
+
+
 def _table(name: str, trials: list[dict]) -> dict:
     landed = [t for t in trials if t.get('exit_code') == 0 and t.get('landing_error_m') is not None]
     errors = [t['landing_error_m'] for t in landed]
     times = [t['time_s'] for t in landed if t.get('time_s') is not None]
-    per_phase = defaultdict(list)
+    per_phase = defaultdict(float)  # seconds per landed run in each phase after the start, summed over its visits
     for t in landed:
         for (t0, phase), (t1, _) in zip(t['phases'], t['phases'][1:]):
-            per_phase[phase].append(t1 - t0)
+            if phase != 'idle':
+                per_phase[phase] += (t1 - t0) / len(landed)
     unsafe = [t for t in trials if t.get('unsafe') or not t.get('phases')]  # no report: counted unsafe
     return {'set': name, 'runs': len(trials), 'landed': len(landed), 'success_rate': len(landed) / max(len(trials), 1),
             'unsafe': len(unsafe), 'unsafe_events': [t.get('unsafe') for t in unsafe],
             'error_mean_m': float(np.mean(errors)) if errors else None,
             'error_max_m': float(np.max(errors)) if errors else None,
             'time_mean_s': float(np.mean(times)) if times else None,
-            'phase_mean_s': {k: float(np.mean(v)) for k, v in per_phase.items()},
-            'outcomes': [t.get('outcome') for t in trials]}
+            'phase_mean_s': {k: round(v, 3) for k, v in per_phase.items()},
+            'trials': [{k: t.get(k) for k in TRIAL_KEYS} for t in trials]}
 
 
 def main(argv=None) -> int:
