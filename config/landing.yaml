@@ -62,6 +62,9 @@ landing_ekf:
     sonar_max: 6.0                # m
     velocity_min_interval: 0.02   # s: fuse the 200 Hz flow velocity at most at 50 Hz
     sonar_min_interval: 0.04      # s: the sonar measures at 25 Hz
+    vision_delay: 0.06            # s: images are stamped 0-125 ms late (latency 75-200 ms, the driver assumes 75)
+    vision_delay_sigma: 0.04      # s; the filter estimates the delay from there
+    delay_noise: 0.002            # s/sqrt(s)
     gate_probability: 0.95        # Mahalanobis gate (chi-square)
     max_rejections: 5             # then accept anyway: a real jump is not locked out
     max_future: 0.2               # s: stamps further ahead than this are rejected
@@ -103,6 +106,7 @@ landing_controller:
     descend_sigma_max: 0.04
     lost_sigma: 0.08
     lost_hold: 1.0
+    unseen_sigma: 0.03            # m: a sigma above this in align with the pad in view by the estimate -> relocate
     bottom_view: 0.15             # footprint radius per height: the 130 mm pad whole in the 640x360 bottom view
     blind_time: 2.5               # s of dead reckoning in align before relocating
     relocate_step: 0.25           # m: growth of each relocation square (within the footprint at search_altitude)

@@ -31,7 +31,8 @@ def flights(count: int):
             starts = (3.0 + 8 * rng.integers(0, 2), 11.0)
         config = SensorConfig(dropouts=[(s, s + 2.0) for s in starts],
                               outliers=[float(rng.uniform(2.0, duration - 1.0)) for _ in range(2)],
-                              flow_bias=tuple(rng.uniform(-0.08, 0.08, 2)), yaw_offset=float(rng.uniform(-3, 3)))
+                              flow_bias=tuple(rng.uniform(-0.08, 0.08, 2)), yaw_offset=float(rng.uniform(-3, 3)),
+                              stamp_lag=float(rng.uniform(0.0, 0.125)))
         yield trajectory, duration, config, k
 
 

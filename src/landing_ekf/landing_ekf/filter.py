@@ -42,6 +42,9 @@ class FilterConfig:
     sonar_max: float = 6.0
     velocity_min_interval: float = 0.02  # s: flow velocity is fused at most at 50 Hz (consecutive ones correlate)
     sonar_min_interval: float = 0.04     # s: the sonar measures at 25 Hz, whatever rate navdata repeats it at
+    vision_delay: float = 0.06          # s: initial vision delay (stamps 0-125 ms late: latency 75-200, 75 assumed)
+    vision_delay_sigma: float = 0.04    # s
+    delay_noise: float = 0.002          # s / sqrt(s), random walk of the vision delay
     gate_probability: float = 0.95
     max_rejections: int = 5
     initial_velocity_sigma: float = 0.5
@@ -191,6 +194,8 @@ class LandingFilter:
         P[O, O] = R[3, 3]
         P[model.V, model.V] = np.eye(3) * c.initial_velocity_sigma ** 2
         P[model.B, model.B] = np.eye(2) * c.initial_bias_sigma ** 2
+        self.ekf.x[model.D] = c.vision_delay
+        P[model.D, model.D] = c.vision_delay_sigma ** 2
         self.ekf.P = P
         self.t = t
         self._checkpoints = [(t, self.ekf.x.copy(), self.ekf.P.copy())]
@@ -271,7 +276,7 @@ class LandingFilter:
     def _restart_position(self, z: np.ndarray, R: np.ndarray) -> None:
         """Position and yaw offset from the fix, uncorrelated with the rest; velocity and bias are kept."""
         x, P = self.ekf.x, self.ekf.P
-        x[model.P], x[O] = z[:3], z[3]
+        x[model.P], x[O] = z[:3] + x[model.V] * x[model.D], z[3]  # the fix shows where the drone was d ago
         for i in (0, 1, 2, O):
             P[i, :] = 0.0
             P[:, i] = 0.0
@@ -306,7 +311,7 @@ class LandingFilter:
         x1, F, Q = model.transition(x, t1 - t0, sample.attitude if sample else None,
                                     sample.force if with_force else None,
                                     c.accel_noise if with_force else c.accel_noise_without_imu, c.offset_noise,
-                                    c.bias_noise)
+                                    c.bias_noise, c.delay_noise)
         return x1, F @ P @ F.T + Q
 
     def _imu_near(self, t: float) -> ImuSample | None:

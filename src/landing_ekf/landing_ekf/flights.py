@@ -23,6 +23,7 @@ class SensorConfig:
     sonar_sigma: float = 0.01
     vision_rate: float = 15.0
     vision_latency: tuple = (0.1, 0.2)  # s, uniform
+    stamp_lag: float = 0.0              # s: images stamped this late (the driver's clock assumes a 75 ms latency)
     vision_sigma: float = 0.008         # m
     vision_yaw_sigma: float = 0.01      # rad
     yaw_offset: float = 0.7             # rad: pad yaw minus the IMU's yaw
@@ -114,7 +115,7 @@ def sensor_events(trajectory: Trajectory, duration: float, config: SensorConfig,
             if any(abs(t - o) < 0.5 / config.vision_rate for o in config.outliers):
                 fix = fix + (0.6, -0.4, 0.0)
             cov = np.diag([config.vision_sigma ** 2] * 3 + [config.vision_yaw_sigma ** 2])
-            events.append(Event(t + rng.uniform(*config.vision_latency), t, 'vision',
+            events.append(Event(t + rng.uniform(*config.vision_latency), t + config.stamp_lag, 'vision',
                                 (fix, wrap(yaw + rng.normal(0, config.vision_yaw_sigma)), cov)))
     return sorted(events, key=lambda e: (e.arrival, e.kind != 'imu'))
 

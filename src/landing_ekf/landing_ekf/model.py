@@ -1,13 +1,17 @@
 """The filter's model, in landing_pad (x, y along the marker, z up).
 
-State (9): position p (3), velocity v (3), yaw offset o (the pad's yaw minus the drone's own IMU yaw, whose zero is
-arbitrary), and the optical-flow velocity's bias b (body x and y).
+State (10): position p (3), velocity v (3), yaw offset o (the pad's yaw minus the drone's own IMU yaw, whose zero is
+arbitrary), the optical-flow velocity's bias b (body x and y), and the vision delay d: how much later than the
+capture an image is stamped (the driver maps the drone's video clock to ours assuming the shortest latency, 75 ms;
+the real one is 75-200 ms). Uncorrected, a late stamp makes every fix trail the drone by v d, and fixes taken while
+it speeds up teach the filter a wrong flow bias.
 
 Prediction over dt: the IMU's specific force f, turned into landing_pad by roll, pitch and (IMU yaw + o), minus
-gravity, is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o and b are random walks. Without
+gravity, is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o, b and d are random walks. Without
 an accelerometer a = 0 and the velocity noise is larger (constant velocity).
 
-Measurements: vision gives p and the pad yaw, i.e. o = yaw_vision - yaw_imu; the flow velocity is Rz^T v + (b, 0) in
+Measurements: vision gives p - v d (where the drone was d before the stamp) and the pad yaw, i.e.
+o = yaw_vision - yaw_imu; the flow velocity is Rz^T v + (b, 0) in
 the heading frame, Rz = Rz(yaw_imu + o) (the drone levels its velocity estimate); the sonar sees
 p_z / (cos roll cos pitch) over a flat floor.
 """
@@ -18,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-P, V, O, B = slice(0, 3), slice(3, 6), 6, slice(7, 9)
-N = 9
+P, V, O, B, D = slice(0, 3), slice(3, 6), 6, slice(7, 9), 9
+N = 10
 G = 9.80665
 
 
@@ -53,7 +57,8 @@ def wrap(angle: float) -> float:
 
 
 def transition(x: np.ndarray, dt: float, att: Attitude | None, force: np.ndarray | None,
-               accel_noise: float, offset_noise: float, bias_noise: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               accel_noise: float, offset_noise: float, bias_noise: float,
+               delay_noise: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Predicted state, its Jacobian F and the process noise Q over dt."""
     F = np.eye(N)
     F[P, V] = np.eye(3) * dt
@@ -75,6 +80,7 @@ def transition(x: np.ndarray, dt: float, att: Attitude | None, force: np.ndarray
     Q[V, V] = np.eye(3) * q * dt
     Q[O, O] = offset_noise ** 2 * dt
     Q[B, B] = np.eye(2) * bias_noise ** 2 * dt
+    Q[D, D] = delay_noise ** 2 * dt
     return x, F, Q
 
 
@@ -100,8 +106,10 @@ def sonar_model(x: np.ndarray, att: Attitude) -> tuple[np.ndarray, np.ndarray]:
 
 
 def vision_model(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Vision measures position and, through the IMU yaw, the yaw offset."""
+    """Vision measures the position d before its stamp and, through the IMU yaw, the yaw offset."""
     H = np.zeros((4, N))
     H[0:3, P] = np.eye(3)
+    H[0:3, V] = -x[D] * np.eye(3)
+    H[0:3, D] = -x[V]
     H[3, O] = 1.0
-    return np.array([x[0], x[1], x[2], x[O]]), H
+    return np.array([*(x[P] - x[V] * x[D]), x[O]]), H

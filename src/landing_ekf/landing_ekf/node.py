@@ -42,6 +42,9 @@ FILTER_PARAMETERS = {  # name: (description, range)
     'sonar_max': ('longest sonar range used, m', (0.1, 20.0)),
     'velocity_min_interval': ('flow velocity fused at most this often, s', (0.0, 1.0)),
     'sonar_min_interval': ('sonar fused at most this often, s', (0.0, 1.0)),
+    'vision_delay': ('initial guess of how late images are stamped after their capture, s', (0.0, 1.0)),
+    'vision_delay_sigma': ('its uncertainty, s', (1e-4, 1.0)),
+    'delay_noise': ('random walk of the vision delay, s/sqrt(s)', (0.0, 1.0)),
     'gate_probability': ('chi-square probability of the Mahalanobis gate', (0.5, 0.99999)),
     'max_rejections': ('rejections in a row before a measurement is accepted anyway', (1, 1000)),
 }

@@ -98,6 +98,8 @@ def test_jacobians_match_finite_differences(yaw_offset):
     np.testing.assert_allclose(H, numeric(lambda s: model.velocity_model(s, att)[0]), atol=1e-6)
     _, H = model.sonar_model(x, att)
     np.testing.assert_allclose(H, numeric(lambda s: model.sonar_model(s, att)[0]), atol=1e-6)
+    _, H = model.vision_model(x)
+    np.testing.assert_allclose(H, numeric(lambda s: model.vision_model(s)[0]), atol=1e-6)
 
 
 def test_attitude_from_quaternion_round_trip():
