@@ -73,6 +73,7 @@ class ControllerConfig:
     descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate
     lost_sigma: float = 0.08             # m: the marker counts as lost above this
     lost_hold: float = 1.0               # s
+    unseen_sigma: float = 0.03           # m: above this the filter has had no fix for a while (a fix gives <0.01)
     bottom_view: float = 0.15            # m of footprint radius per m of height where the bottom camera sees a pad
     blind_time: float = 2.5              # s: align flies to the pad on dead reckoning this long at most
     relocate_step: float = 0.25          # m: how much each relocation square grows
@@ -121,6 +122,7 @@ class LandingController:
         self._abort_reason: str | None = None
         self._still_since: float | None = None
         self._lost_since: float | None = None
+        self._unseen_since: float | None = None
         self._last_t: float | None = None
         self._dt = 0.0
         self._camera = 'front'
@@ -188,7 +190,7 @@ class LandingController:
             self._actions.append('land')
         self.history.append((t, phase, reason))
         self.phase, self.since, self.reason = phase, t, reason
-        self._still_since = self._lost_since = None
+        self._still_since = self._lost_since = self._unseen_since = None
         for pid in self.pid:
             pid.reset()
 
@@ -261,7 +263,9 @@ class LandingController:
     def _align(self, t, est, drone_state):
         if self._timed_out(t, self.c.align_timeout) or est is None:
             return HOVER
-        if self._lost(t, est) and (self._in_bottom_view(est) or t - self._lost_since >= self.c.blind_time):
+        if self._unseen(t, est):  # the estimate is wrong: the pad should be in view
+            return self._retry(t, 'the bottom camera does not see the pad where it should be', then='relocate')
+        if self._lost(t, est) and t - self._lost_since >= self.c.blind_time:
             return self._retry(t, 'the bottom camera does not see the pad', then='relocate')
         error = float(np.linalg.norm(est.position[:2]))
         still = error < self.c.acceptance_radius and np.linalg.norm(est.velocity[:2]) < self.c.still_speed
@@ -327,6 +331,15 @@ class LandingController:
             return False
         self._lost_since = self._lost_since or t
         return t - self._lost_since >= self.c.lost_hold
+
+    def _unseen(self, t: float, est: Estimate) -> bool:
+        """Whether, for lost_hold, the estimate has put the pad in the bottom view and the filter had no fix (its
+        sigma above unseen_sigma)."""
+        if est.sigma <= self.c.unseen_sigma or not self._in_bottom_view(est):
+            self._unseen_since = None
+            return False
+        self._unseen_since = self._unseen_since or t
+        return t - self._unseen_since >= self.c.lost_hold
 
     def _retry(self, t: float, why: str, then: str = 'align') -> Command:
         """Another try (align again, or relocate) while retries last; abort when they are used up."""

@@ -86,3 +86,33 @@ def test_hover_failsafe_and_abort_on_request():
     stale.start()
     stale.step(0.0, estimate, 'flying')
     assert stale.step(1.0, estimate, 'flying').command.is_hover  # the estimate is a second old: hover
+
+
+def _align_over_the_pad(sigma_rate):
+    """Ticks of align with the estimate 10 cm from the pad (in the bottom view, outside acceptance_radius) and its
+    sigma growing at sigma_rate (m/s) from 0.005: the phase after each, and the reason of the last phase change."""
+    from landing_controller.phases import Estimate, LandingController
+    controller = LandingController()
+    controller.start()
+    far = Estimate(0.0, np.array([-0.5, 0.0, 0.75]), np.zeros(3), 0.0, 0.01)  # within switch_distance: align
+    controller.step(0.0, far, 'flying')
+    controller.step(0.04, far, 'flying')
+    phases = []
+    for k in range(100):  # 4 s
+        t = 0.08 + 0.04 * k
+        estimate = Estimate(t, np.array([0.1, 0.0, 0.75]), np.zeros(3), 0.0, 0.005 + sigma_rate * 0.04 * k)
+        controller.step(t, estimate, 'flying')
+        phases.append(controller.phase)
+    return phases, controller.history[-1][2]
+
+
+def test_align_relocates_when_the_pad_should_be_in_view_but_the_filter_gets_no_fix():
+    phases, reason = _align_over_the_pad(sigma_rate=0.015)  # no fix: dead reckoning, as after a lost marker
+    assert phases[0] == 'align' and 'relocate' in phases and 'where it should be' in reason
+    first = phases.index('relocate')
+    assert 2.5 < 0.04 * first < 3.0  # 1.7 s to pass unseen_sigma (0.03), then lost_hold (1 s); not lost_sigma's 6 s
+
+
+def test_align_waits_while_the_filter_keeps_getting_fixes():
+    phases, _ = _align_over_the_pad(sigma_rate=0.0)  # the estimate stays sure: the marker is seen
+    assert 'relocate' not in phases
