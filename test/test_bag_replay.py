@@ -101,7 +101,7 @@ def test_a_bag_written_through_rosbags_from_rclpy_messages_replays(tmp_path, dom
     folder = next(tmp_path.glob('replay-*'))
     with Bag(folder / 'bag') as bag:
         counts = bag.counts
-    assert counts['/ardrone/imu'] >= 190 and counts['/sim/ground_truth'] >= 38  # played, then recorded again
+    assert counts['/ardrone/imu'] == 200 and counts['/sim/ground_truth'] == 40  # played, then all recorded again
 
 
 def _digest(folder):

@@ -37,14 +37,20 @@ class Player(Node):
             msg.clock.sec, msg.clock.nanosec = divmod(bag_time, 1_000_000_000)
             self.clock.publish(msg)
 
-    def wait_for_readers(self, timeout: float) -> list[str]:
-        """Wait until every played topic has a reader, at most timeout s; the topics that still have none."""
+    def wait_for_readers(self, timeout: float, reader: str | None = None) -> list[str]:
+        """Wait until every played topic has a reader (one of node reader, if given), at most timeout s; the topics
+        that still have none."""
         end = time.monotonic() + timeout
         while True:
-            lonely = [t for t, p in self.pubs.items() if p.get_subscription_count() == 0]
+            lonely = [t for t, p in self.pubs.items() if not self._read(t, p, reader)]
             if not lonely or time.monotonic() >= end:
                 return lonely
             time.sleep(0.05)
+
+    def _read(self, topic: str, publisher, reader: str | None) -> bool:
+        if reader is None:
+            return publisher.get_subscription_count() > 0
+        return any(info.node_name == reader for info in self.get_subscriptions_info_by_topic(topic))
 
 
 def play(node: Player, bag: Bag, start: float, rate: float, stopping: list) -> int:
@@ -77,6 +83,8 @@ def parse_args(argv):
     parser.add_argument('--no-clock', action='store_true', help='do not publish /clock')
     parser.add_argument('--wait', type=float, default=0.0,
                         help='wait up to this many seconds for every topic to have a reader before playing')
+    parser.add_argument('--wait-for-reader', default=None, metavar='NODE',
+                        help='with --wait: the reader must be this node (a recorder that must miss nothing)')
     return parser.parse_args(argv)
 
 
@@ -104,9 +112,10 @@ def main(argv=None) -> int:
         return 2
     code = 0
     try:
-        lonely = node.wait_for_readers(args.wait) if args.wait > 0 else []
+        lonely = node.wait_for_readers(args.wait, args.wait_for_reader) if args.wait > 0 else []
         if lonely:
-            print(f'play: no reader yet for {", ".join(lonely)}; playing anyway', flush=True)
+            print(f'play: no reader{" " + args.wait_for_reader if args.wait_for_reader else ""} yet for '
+                  f'{", ".join(lonely)}; playing anyway', flush=True)
         began = time.monotonic()
         count = play(node, bag, args.start, args.rate, stopping)
         elapsed = time.monotonic() - began

@@ -14,6 +14,7 @@ import signal
 import sys
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
@@ -31,7 +32,8 @@ class Recorder(Node):
         self.wanted = None if topics is None else {qualified(t) for t in topics}
         self.exclude = [re.compile(e) for e in exclude]
         self.subscriptions_by_topic: dict = {}
-        self.create_timer(0.2, self.discover)
+        # Wall time: under use_sim_time a node timer waits for /clock, and the player waits for this recorder.
+        self.create_timer(0.2, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.discover()
 
     def discover(self) -> None:

@@ -31,7 +31,7 @@ def commands(args, params: str, pad: str, topics: list[str], run_dir: Path) -> d
         'landing_ekf': [executable('landing_ekf', 'landing_ekf_node'), '--ros-args', '--params-file', params,
                         *SIM_TIME],
         'play': [executable('landing_bag', 'play'), str(args.replay), '--rate', str(args.rate), '--start',
-                 str(args.start), '--wait', '20', '--topics', *topics],
+                 str(args.start), '--wait', '20', '--wait-for-reader', 'bag_recorder', '--topics', *topics],
     }
 
 
