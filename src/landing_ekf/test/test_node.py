@@ -92,7 +92,7 @@ def test_live_flight_gives_odometry_close_to_the_truth(graph):
     while pubs['vision'].get_subscription_count() == 0 and time.monotonic() < end:
         time.sleep(0.05)
     trajectory = cruise_flight(speed=0.5)
-    config = SensorConfig(imu_rate=100.0, flow_rate=100.0, dropouts=[(3.0, 4.5)])
+    config = SensorConfig(imu_rate=100.0, flow_rate=100.0, dropouts=[(3.0, 4.5)], stamp_lag=0.06)  # as the driver
     events = sensor_events(trajectory, 6.0, config, seed=5)
     t0 = node.get_clock().now().nanoseconds * 1e-9 + 0.5
     wall0 = time.monotonic() + 0.5
