@@ -37,6 +37,7 @@ ardrone_driver:
     command_timeout: 0.5          # s without cmd_vel -> hover
     navdata_timeout: 1.0          # s without navdata -> disconnected
     video_min_latency: 0.075      # s, smallest capture-to-arrival delay of a frame
+    switch_settle: 0.25           # s: frames dropped after a camera switch is acknowledged (the largest latency)
     front_calibration: ""         # empty: the installed config/camera/ardrone_front.yaml
     bottom_calibration: ""
     base_frame: base_link
