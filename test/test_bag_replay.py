@@ -69,7 +69,9 @@ def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recor
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     report = _report(next(tmp_path.glob('replay-*')))
     recorded_run, replayed = report['recorded'], report['replayed']
-    assert replayed['detections'] == pytest.approx(recorded_run['detections'], rel=0.1)
+    # Live, aruco_pose shares the 2 cores with the simulator and the driver and skips frames when busy; replayed, it
+    # gets more of them. It must lose none of the live detections (within 10 %) and detect no frame twice.
+    assert 0.9 * recorded_run['detections'] <= replayed['detections'] <= replayed['frames']
     assert replayed['vision_error_m']['horizontal']['median'] == pytest.approx(
         recorded_run['vision_error_m']['horizontal']['median'], abs=0.01)
     assert replayed['filter_error_m']['horizontal_rmse'] < 0.05

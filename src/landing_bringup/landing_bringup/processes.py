@@ -78,13 +78,17 @@ class ProcessGroup:
         path = self.log_dir / f'{label}.log'
         return '\n'.join(path.read_text(errors='replace').splitlines()[-lines:]) if path.exists() else ''
 
-    def stop(self, grace: float = 5.0) -> None:
-        for child in self.children.values():
-            if child.poll() is None:
-                os.killpg(child.pid, signal.SIGINT)
-        for child in self.children.values():
-            try:
-                child.wait(timeout=grace)
-            except subprocess.TimeoutExpired:
-                os.killpg(child.pid, signal.SIGKILL)
-                child.wait()
+    def stop(self, grace: float = 5.0, last: tuple[str, ...] = ('record',)) -> None:
+        """Stop the children; those labelled in last only once the others have exited (the recorder then has
+        everything they published, the final phase and estimates included)."""
+        first = [c for label, c in self.children.items() if label not in last]
+        for group in (first, [c for label, c in self.children.items() if label in last]):
+            for child in group:
+                if child.poll() is None:
+                    os.killpg(child.pid, signal.SIGINT)
+            for child in group:
+                try:
+                    child.wait(timeout=grace)
+                except subprocess.TimeoutExpired:
+                    os.killpg(child.pid, signal.SIGKILL)
+                    child.wait()
