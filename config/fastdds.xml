@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Fast DDS profile for every process of the graph (DESIGN.md, "Images over DDS"): the shared-memory segment is raised
+<!-- Fast DDS profile for every process of the graph (docs/architecture.md, "DDS"): the shared-memory segment is raised
      so a 640x360 (and a 1280x720) rgb8 image goes through shared memory instead of fragmented UDP; UDPv4 stays for
      discovery and for peers on other hosts. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">

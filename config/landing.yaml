@@ -1,4 +1,4 @@
-# Parameters of every node of the landing graph, one ros__parameters block per node (DESIGN.md, "Parameters").
+# Parameters of every node of the landing graph, one ros__parameters block per node (docs/architecture.md, "Parameters").
 # Each is declared by its node with a description and a range; a value out of range stops that node at start.
 aruco_pose:
   ros__parameters:

@@ -1,4 +1,4 @@
-# Sourced by the run and test commands: the workspace's Python, its colcon install, and the DDS settings of DESIGN.md.
+# Sourced by the run and test commands: the workspace's Python, its colcon install, and the DDS settings (docs/architecture.md, "DDS").
 ws=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # shellcheck source=/dev/null
 source "$ws/.venv/bin/activate"

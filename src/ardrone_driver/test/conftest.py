@@ -1,4 +1,4 @@
-"""Where the real AR.Drone captures are (../shared/fixtures/ardrone beside the workspace)."""
+"""Where the real AR.Drone captures are: test/fixtures/ardrone of the workspace that holds this package."""
 from pathlib import Path
 
 import pytest
@@ -6,10 +6,10 @@ import pytest
 
 def _fixtures() -> Path:
     for parent in Path(__file__).resolve().parents:
-        candidate = parent / 'shared' / 'fixtures' / 'ardrone'
-        if candidate.is_dir():
+        candidate = parent / 'test' / 'fixtures' / 'ardrone'
+        if (parent / 'config' / 'pads').is_dir() and candidate.is_dir():
             return candidate
-    raise RuntimeError('../shared/fixtures/ardrone not found beside the workspace')
+    raise RuntimeError(f'test/fixtures/ardrone not found in a workspace above {__file__}')
 
 
 @pytest.fixture(scope='session')

@@ -16,3 +16,12 @@ def test_front_calibration_and_its_720p_scaling():
     assert (hd.width, hd.height) == (1280, 720)
     assert hd.k[0] == pytest.approx(2 * info.k[0]) and hd.k[2] == pytest.approx(2 * info.k[2] + 0.5)
     assert hd.p[0] == pytest.approx(2 * info.p[0]) and list(hd.d) == list(info.d)
+
+
+@pytest.mark.parametrize('name, fx, fy, cx, cy', [('front', 569.88, 568.01, 331.40, 135.88),
+                                                  ('bottom', 700.49, 701.65, 319.51, 218.74)])
+def test_shipped_calibrations_are_ardrone_autonomys(name, fx, fy, cx, cy):
+    """The values test/fixtures/ardrone/README.md gives for ardrone_autonomy's calibrations."""
+    info = camera_info_from_yaml(str(CONFIG / 'camera' / f'ardrone_{name}.yaml'), f'ardrone_{name}_optical')
+    assert (info.width, info.height) == (640, 360)
+    assert [info.k[0], info.k[4], info.k[2], info.k[5]] == pytest.approx([fx, fy, cx, cy], abs=0.005)

@@ -10,12 +10,12 @@ from scipy.spatial.transform import Rotation
 
 from .render import PadRenderer
 
-# Optical frames in base_link (DESIGN.md): front at (0.21, 0, 0) looking forward, bottom at (0, -0.02, 0) looking down.
+# Optical frames in base_link (docs/architecture.md, Frames): front at (0.21, 0, 0) looking forward, bottom at (0, -0.02, 0) looking down.
 MOUNTS = {0: ((0.21, 0.0, 0.0), (-np.pi / 2, 0.0, -np.pi / 2)), 1: ((0.0, -0.02, 0.0), (np.pi, 0.0, -np.pi / 2))}
 
 
 def load_pad(path: str | Path) -> SimpleNamespace:
-    """A pad YAML (DESIGN.md's format) as the renderer needs it."""
+    """A pad YAML (the format of docs/architecture.md) as the renderer needs it."""
     data = yaml.safe_load(Path(path).read_text())
     markers = [SimpleNamespace(id=int(m['id']), size=float(m['size']), position=tuple(m.get('position', (0, 0))),
                                yaw=float(m.get('yaw', 0.0))) for m in data['markers']]

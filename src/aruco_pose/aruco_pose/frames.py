@@ -1,4 +1,4 @@
-"""Rigid transforms as 4x4 matrices, and the AR.Drone 2.0 camera mounting of DESIGN.md."""
+"""Rigid transforms as 4x4 matrices, and the AR.Drone 2.0 camera mounting (docs/architecture.md, Frames)."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Shared test fixtures: where the workspace's config and ../shared/fixtures are, and a ROS domain of this run's own."""
+"""Shared test fixtures: where the workspace's config and test/fixtures are, and a ROS domain of this run's own."""
 import os
 from pathlib import Path
 
@@ -13,7 +13,6 @@ def _workspace() -> Path:
 
 
 WORKSPACE = _workspace()
-SHARED = WORKSPACE.parent / 'shared'
 
 
 @pytest.fixture(scope='session')
@@ -23,8 +22,8 @@ def config_dir() -> Path:
 
 @pytest.fixture(scope='session')
 def fixtures_dir() -> Path:
-    path = SHARED / 'fixtures'
-    assert path.is_dir(), f'the shared fixtures are expected beside the workspace, at {path}'
+    path = WORKSPACE / 'test' / 'fixtures'
+    assert path.is_dir(), f'the real-data fixtures are missing from the workspace: {path}'
     return path
 
 

@@ -170,7 +170,7 @@ def main(argv=None) -> int:
     parser.add_argument('--capture', default=None, help='full navdata capture for the decode rate')
     parser.add_argument('--out', default='runs/bench_driver.json')
     args = parser.parse_args(argv)
-    capture = Path(args.capture) if args.capture else _shared_capture()
+    capture = Path(args.capture) if args.capture else _fixture_capture()
     rate = decode_rate(capture)
     navdata = run_phase(False, args.seconds, args.domain_id, args.fps)
     video = run_phase(True, args.seconds, args.domain_id, args.fps)
@@ -198,9 +198,10 @@ def main(argv=None) -> int:
     return 0
 
 
-def _shared_capture() -> Path:
+def _fixture_capture() -> Path:
+    """The workspace's real full-navdata capture (test/fixtures/ardrone), found above this file."""
     for parent in Path(__file__).resolve().parents:
-        candidate = parent / 'shared' / 'fixtures' / 'ardrone' / 'navdata_full_landed.bin'
+        candidate = parent / 'test' / 'fixtures' / 'ardrone' / 'navdata_full_landed.bin'
         if candidate.exists():
             return candidate
     raise FileNotFoundError('navdata_full_landed.bin not found; pass --capture')
