@@ -1,4 +1,4 @@
-# The paper's scenario with what goes wrong outdoors: a gust during the approach, the marker covered for a moment
+# The calm paper scenario with what goes wrong outdoors: a gust during the approach, the marker covered for a moment
 # in each camera, and half a second without navdata (the driver calls the link lost after 1 s; this stays under).
 # Times are seconds after the landing first moves the drone.
 pad: paper_130mm.yaml

@@ -9,6 +9,9 @@
   latency, with the drone's capture timestamp in each header; `video:video_channel` picks the camera.
 - Disturbances (disturbances.py) on the flight clock, which starts at the first progressive PCMD: gusts into the
   motion model, occlusions into the frame source (markers=False), navdata dropouts as packets never sent.
+- The room and the sensors (room.py): steady wind and random gusts, the optical flow's wandering bias and scale error
+  (which the drone's own hover brakes on), an attitude bias, sonar echoes lost, navdata packets lost, a video latency
+  that wanders within its range, frames never captured, and the encoder's bitrate.
 """
 from __future__ import annotations
 
@@ -28,7 +31,8 @@ from ardrone_driver.navdata import encode
 from ardrone_driver.video import pack_frame
 
 from .disturbances import Disturbances
-from .motion import Limits, MotionModel
+from .motion import Dynamics, Limits, MotionModel
+from .room import Air, Banded, FlowError, Gusts
 
 FLY, VIDEO, CONTROL, COMMAND_ACK, NAVDATA_DEMO, BOOTSTRAP = 1 << 0, 1 << 1, 1 << 3, 1 << 6, 1 << 10, 1 << 11
 COM_WATCHDOG, EMERGENCY = 1 << 30, 1 << 31
@@ -60,6 +64,16 @@ class EmulatorConfig:
     sonar_sigma: float = 0.0            # m
     seed: int = 0
     disturbances: Disturbances = field(default_factory=Disturbances)
+    air: Air = field(default_factory=Air)
+    flow_bias_walk: float = 0.0         # m/s per sqrt(s): how the flow bias wanders
+    flow_scale: float = 0.0             # fraction: the flow velocity reads (1 + this) times the true one
+    attitude_bias: tuple = (0.0, 0.0)   # rad, REP-103 roll and pitch: what navdata reports minus the truth
+    sonar_dropout: float = 0.0          # fraction of sonar readings without an echo (altitude_raw 0)
+    navdata_loss: float = 0.0           # fraction of navdata packets lost on the link
+    video_latency_max: float = 0.0      # s: above video_latency, the latency wanders between the two
+    frame_loss: float = 0.0             # fraction of frames never captured
+    video_bitrate: int = 0              # kbit/s of the H.264 encoder (0: constant quality)
+    ground_effect_height: float = 0.0   # m (0: no ground effect)
 
 
 class DroneEmulator:
@@ -71,7 +85,8 @@ class DroneEmulator:
                  replay: list[bytes] | None = None):
         self.config = config
         self.replay = replay  # PaVE frames (header + payload) sent as they are, looping, instead of frame_source
-        self.model = MotionModel(Limits(), start=config.start, yaw=config.start_yaw)
+        self.model = MotionModel(Limits(), Dynamics(ground_effect_height=config.ground_effect_height),
+                                 start=config.start, yaw=config.start_yaw)
         self.frame_source = frame_source
         self.lock = threading.Lock()
         self.stats: Counter = Counter()
@@ -79,6 +94,12 @@ class DroneEmulator:
                                          'video:video_codec': '129', 'general:navdata_options': '65537'}
         self.received: deque[str] = deque(maxlen=2000)  # every accepted command, for tests
         self._noise = np.random.default_rng(config.seed)
+        physics_rng = np.random.default_rng([config.seed, 1])
+        self.gusts = Gusts(config.air, physics_rng)
+        self.flow = FlowError(config.flow_bias, config.flow_bias_walk, config.flow_scale, physics_rng)
+        self._video_rng = np.random.default_rng([config.seed, 2])
+        latency_max = max(config.video_latency, config.video_latency_max)
+        self.latency = Banded(config.video_latency, latency_max, tau=2.0, rng=self._video_rng)
         self.state_bits = BOOTSTRAP
         self.configured = False
         self.last_sequence = 0
@@ -217,11 +238,20 @@ class DroneEmulator:
                 silent = time.monotonic() - self.last_command_time > 2.0
                 if silent:
                     self.state_bits |= COM_WATCHDOG
-                self.model.wind = self.config.disturbances.wind(self.flight_time())
+                self._room_step(dt)
                 self.model.step(dt, self.takeoff_bit or (silent and self.model.state.mode != 'landed'),
                                 None if silent else self.pcmd)
             next_step += dt
             self._stop.wait(max(0.0, next_step - time.monotonic()))
+
+    def _room_step(self, dt: float) -> None:
+        """Advance the air and the flow error by dt and hand them to the motion model (under the lock)."""
+        model = self.model
+        model.wind = np.asarray(self.config.air.wind, float) + self.config.disturbances.wind(self.flight_time())
+        model.disturbance = self.gusts.step(dt) if model.state.mode != 'landed' else np.zeros(2)
+        self.flow.step(dt)
+        v = model.body_velocity()
+        model.flow_error = self.flow.error((v[0], -v[1]))
 
     def _navdata_loop(self) -> None:
         next_send = time.monotonic()
@@ -240,7 +270,8 @@ class DroneEmulator:
             full = self.configured and self.settings.get('general:navdata_demo') == 'FALSE'
             next_send = max(next_send + (1 / 200.0 if full else 1 / 15.0), now - 0.05)
             packet = self.packet(full)
-            if self.config.disturbances.navdata_lost(self.flight_time()):
+            if self.config.disturbances.navdata_lost(self.flight_time()) or (
+                    self.config.navdata_loss > 0.0 and self._noise.random() < self.config.navdata_loss):
                 self.stats['navdata_dropped'] += 1
                 continue
             try:
@@ -262,9 +293,12 @@ class DroneEmulator:
             c, noise = self.config, self._noise
             v = self.model.body_velocity()
             if s.mode != 'landed':
-                v = v + noise.normal(0, c.flow_sigma, 3) + (c.flow_bias[0], -c.flow_bias[1], 0.0)
+                error = self.model.flow_error  # body forward, left
+                v = v + noise.normal(0, c.flow_sigma, 3) + (error[0], -error[1], 0.0)
             v = v * 1000.0
-            att = [a + noise.normal(0, c.attitude_sigma) if c.attitude_sigma else a for a in (s.theta, s.phi, s.psi)]
+            # Drone signs: theta is minus the REP-103 pitch, phi the roll.
+            biased = (s.theta - c.attitude_bias[1], s.phi + c.attitude_bias[0], s.psi)
+            att = [a + noise.normal(0, c.attitude_sigma) if c.attitude_sigma else a for a in biased]
             demo = {'ctrl_state': CTRL_STATES[s.mode] << 16, 'vbat_flying_percentage': int(100 * self.config.battery),
                     'theta': math.degrees(att[0]) * 1000, 'phi': math.degrees(att[1]) * 1000,
                     'psi': math.degrees(att[2]) * 1000, 'altitude': int(s.position[2] * 1000), 'vx': v[0], 'vy': v[1],
@@ -279,6 +313,8 @@ class DroneEmulator:
         force = self.model.specific_force() + self._noise.normal(0, self.config.accel_sigma, 3)
         accs = list(force * 1000.0 / 9.80665)  # mg, the drone's body axes
         sonar = max(0.0, s.position[2] + 0.05 + self._noise.normal(0, self.config.sonar_sigma))  # 5 cm above skids
+        if self.config.sonar_dropout > 0.0 and self._noise.random() < self.config.sonar_dropout:
+            sonar = 0.0  # no echo
         seconds = int(now) & 0x7FF
         return {
             'time': {'time': seconds << 21 | int((now % 1) * 1e6) & 0x1FFFFF},
@@ -307,13 +343,17 @@ class DroneEmulator:
             self._replay_video(conn)
             return
         encoder, channel, number = None, None, 0
-        pending: deque[tuple[float, bytes]] = deque()
+        pending: deque[tuple[float, float, bytes]] = deque()  # capture time, latency, PaVE frame
         period = 1.0 / self.config.video_fps
         next_frame = time.monotonic()
         while not self._stop.is_set():
             now = time.monotonic()
             if now >= next_frame and self.frame_source is not None:
                 next_frame += period
+                latency = self.latency.step(period)
+                if self.config.frame_loss > 0.0 and self._video_rng.random() < self.config.frame_loss:
+                    self.stats['video_frames_lost'] += 1
+                    continue
                 wanted = int(self.settings.get('video:video_channel', '0'))
                 with self.lock:
                     state = copy.deepcopy(self.model.state)
@@ -324,11 +364,12 @@ class DroneEmulator:
                         encoder, channel = self._encoder(image.shape[1], image.shape[0]), wanted
                     for packet in encoder.encode(av.VideoFrame.from_ndarray(image, format='rgb24')):
                         number += 1
-                        pending.append((now, pack_frame(bytes(packet), number, int(now * 1000), packet.is_keyframe,
-                                                        image.shape[1], image.shape[0], stream_id=channel)))
-            while pending and time.monotonic() - pending[0][0] >= self.config.video_latency:
+                        frame = pack_frame(bytes(packet), number, int(now * 1000), packet.is_keyframe,
+                                           image.shape[1], image.shape[0], stream_id=channel)
+                        pending.append((now, latency, frame))
+            while pending and time.monotonic() - pending[0][0] >= pending[0][1]:
                 try:
-                    conn.sendall(pending.popleft()[1])
+                    conn.sendall(pending.popleft()[2])
                     self.stats['video_frames_sent'] += 1
                 except OSError:
                     return
@@ -351,4 +392,6 @@ class DroneEmulator:
         codec.framerate = int(round(self.config.video_fps))
         codec.options = {'preset': 'ultrafast', 'tune': 'zerolatency', 'g': str(int(self.config.video_fps)),
                          'bframes': '0'}
+        if self.config.video_bitrate > 0:
+            codec.bit_rate = 1000 * self.config.video_bitrate
         return codec

@@ -1,7 +1,10 @@
 """AR.Drone 2.0 flight under its own inner controller, as the protocol reference describes it (tum_ardrone's model):
 first-order tilt towards the commanded fraction of euler_angle_max, horizontal speed dv/dt = c1 (c2 sin(tilt) - v)
 (v relative to the air, so a gust pushes the drone until its controller leans against it),
-vertical speed and yaw rate following their commands, and hover (PCMD flag 0) braking on the drone's own velocity.
+vertical speed and yaw rate following their commands, and hover (PCMD flag 0) braking on the drone's own velocity
+estimate: its optical flow, whose error (`flow_error`) makes a hovering or landing drone drift. Gusts enter as an
+acceleration (`disturbance`). Near the floor the ground effect slows the descent (the protocol reference: below about
+0.2 m the drone is hard to control; the paper cut the motors there).
 Drone conventions throughout (negative pitch = nose down = forward, negative roll = left); the state is kept in a
 world frame with z up (x forward and y left of the drone's starting heading).
 """
@@ -13,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 G = 9.80665
+GROUND_EFFECT_TAU = 0.3  # s: how quickly the ground effect's extra thrust brakes a descent
 
 
 @dataclass
@@ -33,6 +37,8 @@ class Dynamics:
     takeoff_height: float = 0.8
     takeoff_speed: float = 0.7
     landing_speed: float = 0.5
+    ground_effect_height: float = 0.0  # m above the floor where the ground effect starts (0: none)
+    ground_effect_slowdown: float = 0.6  # how hard the extra thrust brakes a descent at the floor (see _ground_effect)
 
 
 @dataclass
@@ -44,6 +50,8 @@ class DroneState:
     theta: float = 0.0    # pitch, rad (drone sign)
     psi: float = 0.0      # yaw, rad (drone sign: positive turns right)
     yaw_rate: float = 0.0
+    phi_rate: float = 0.0    # rad/s, of the last step
+    theta_rate: float = 0.0  # rad/s, of the last step
     mode: str = 'landed'  # landed, taking_off, flying, hovering, landing, emergency
 
 
@@ -55,6 +63,8 @@ class MotionModel:
         self.limits, self.dyn = limits, dynamics
         self.state = DroneState(position=np.array(start, float), psi=-yaw)
         self.wind = np.zeros(2)  # m/s, the air's velocity in the world frame: drag pulls the drone towards it
+        self.disturbance = np.zeros(2)  # m/s^2, gust acceleration in the world frame
+        self.flow_error = np.zeros(2)  # m/s, error of the drone's own velocity estimate, body forward and left
         if start[2] > 0.0:
             self.state.mode = 'hovering'
 
@@ -82,22 +92,27 @@ class MotionModel:
         v_forward = c * s.velocity[0] + sn * s.velocity[1]
         v_left = -sn * s.velocity[0] + c * s.velocity[1]
         if hover:  # brake on the drone's own velocity estimate
-            theta_target = float(np.clip(self.dyn.hover_gain * v_forward, -1, 1)) * self.limits.euler_angle_max
-            phi_target = float(np.clip(self.dyn.hover_gain * v_left, -1, 1)) * self.limits.euler_angle_max
+            seen_forward, seen_left = v_forward + self.flow_error[0], v_left + self.flow_error[1]
+            theta_target = float(np.clip(self.dyn.hover_gain * seen_forward, -1, 1)) * self.limits.euler_angle_max
+            phi_target = float(np.clip(self.dyn.hover_gain * seen_left, -1, 1)) * self.limits.euler_angle_max
         else:
             theta_target = float(np.clip(pitch_cmd, -1, 1)) * self.limits.euler_angle_max
             phi_target = float(np.clip(roll_cmd, -1, 1)) * self.limits.euler_angle_max
         a = dt / self.dyn.tilt_tau
+        theta_before, phi_before = s.theta, s.phi
         s.theta += min(a, 1.0) * (theta_target - s.theta)
         s.phi += min(a, 1.0) * (phi_target - s.phi)
+        s.theta_rate, s.phi_rate = (s.theta - theta_before) / dt, (s.phi - phi_before) / dt
         air_forward = v_forward - (c * self.wind[0] + sn * self.wind[1])
         air_left = v_left - (-sn * self.wind[0] + c * self.wind[1])
         acc_forward = self.dyn.c1 * (self.c2 * math.sin(-s.theta) - air_forward)
         acc_left = self.dyn.c1 * (self.c2 * math.sin(-s.phi) - air_left)
-        s.velocity[0] += dt * (c * acc_forward - sn * acc_left)
-        s.velocity[1] += dt * (sn * acc_forward + c * acc_left)
+        s.velocity[0] += dt * (c * acc_forward - sn * acc_left + self.disturbance[0])
+        s.velocity[1] += dt * (sn * acc_forward + c * acc_left + self.disturbance[1])
         vz_target = self._vertical_target(gaz_cmd)
         s.velocity[2] += min(dt / self.dyn.vz_tau, 1.0) * (vz_target - s.velocity[2])
+        if s.velocity[2] < 0.0:  # the ground effect's cushion: the extra thrust brakes a descent near the floor
+            s.velocity[2] *= max(0.0, 1.0 - dt * (1.0 - self._ground_effect()) / GROUND_EFFECT_TAU)
         s.yaw_rate += min(dt / self.dyn.yaw_tau, 1.0) * (float(np.clip(yaw_cmd, -1, 1)) * self.limits.control_yaw
                                                          - s.yaw_rate)
         s.psi = (s.psi + dt * s.yaw_rate + math.pi) % (2 * math.pi) - math.pi
@@ -120,6 +135,14 @@ class MotionModel:
         if mode == 'landing':
             return -self.dyn.landing_speed
         return float(np.clip(gaz, -1, 1)) * self.limits.control_vz_max
+
+    def _ground_effect(self) -> float:
+        """1 above ground_effect_height, falling linearly to 1 - ground_effect_slowdown at the floor: how much of the
+        descent the extra thrust leaves (it brakes the actual descent rate, commanded or the landing manoeuvre's)."""
+        h = self.dyn.ground_effect_height
+        if h <= 0.0 or self.state.position[2] >= h:
+            return 1.0
+        return 1.0 - self.dyn.ground_effect_slowdown * (1.0 - max(self.state.position[2], 0.0) / h)
 
     def _touch_down(self) -> None:
         s = self.state

@@ -1,5 +1,7 @@
-"""Simulator scenarios (config/sim/*.yaml): where the drone starts, the pad, noise levels, latencies and disturbances
-(gusts, marker occlusions, navdata dropouts: disturbances.py). An unknown key is an error that names it."""
+"""Simulator scenarios (config/sim/*.yaml): where the drone starts, the pad, the room (wind and gusts), the sensors as
+they are on the drone (noise, biases, losses, latency), the camera (blur, gain, bitrate) and scheduled disturbances
+(gusts, marker occlusions, navdata dropouts: disturbances.py). An unknown key is an error that names it.
+docs/simulator.md gives each key's unit, its default and where its value comes from."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
@@ -28,6 +30,20 @@ class SimScenario:
     accel_sigma: float = 0.1            # m/s^2
     sonar_sigma: float = 0.01           # m
     seed: int = 0
+    wind: list = field(default_factory=lambda: [0.0, 0.0])  # m/s, steady air velocity in landing_pad x, y
+    gust_sigma: float = 0.0             # m/s^2 per axis, Gauss-Markov gust acceleration
+    gust_tau: float = 1.5               # s, its correlation time
+    flow_bias_walk: float = 0.0         # m/s per sqrt(s), random walk of the flow bias
+    flow_scale: float = 0.0             # fraction, scale error of the flow velocity
+    attitude_bias: list = field(default_factory=lambda: [0.0, 0.0])  # rad, roll and pitch as reported minus true
+    sonar_dropout: float = 0.0          # fraction of sonar readings lost
+    navdata_loss: float = 0.0           # fraction of navdata packets lost
+    video_latency_max: float = 0.0      # s: when above video_latency, the latency wanders between the two
+    frame_loss: float = 0.0             # fraction of video frames lost
+    video_bitrate: int = 0              # kbit/s of the drone's H.264 encoder (0: constant quality)
+    exposure: float = 0.0               # s of exposure: motion blur (0: none)
+    gain_range: list = field(default_factory=lambda: [1.0, 1.0])  # camera gain drifts within [low, high]
+    ground_effect_height: float = 0.0   # m: the descent slows below this height (0: no ground effect)
     gusts: list = field(default_factory=list)             # [{at: s, duration: s, velocity: [x, y] m/s}]
     occlusions: list = field(default_factory=list)        # [{at: s, duration: s, camera: front|bottom|both}]
     navdata_dropouts: list = field(default_factory=list)  # [{at: s, duration: s}]
@@ -53,12 +69,44 @@ def load_scenario(path: str | Path) -> SimScenario:
         wanted = {'float': (int, float), 'int': int, 'str': str, 'list': list}[f.type]
         if not isinstance(value, wanted) or isinstance(value, bool):
             raise ScenarioError(f'{path}: {f.name} must be a {f.type}, not {value!r}')
-    if len(scenario.start) != 3 or len(scenario.flow_bias) != 2:
-        raise ScenarioError(f'{path}: start needs [x, y, z] and flow_bias [x, y]')
-    if scenario.video_fps <= 0 or scenario.video_latency < 0:
-        raise ScenarioError(f'{path}: video_fps must be > 0 and video_latency >= 0')
+    _check(path, scenario)
     try:
         scenario.disturbances()
     except DisturbanceError as exc:
         raise ScenarioError(f'{path}: {exc}') from exc
     return scenario
+
+
+PAIRS = ('flow_bias', 'wind', 'attitude_bias', 'gain_range')
+FRACTIONS = ('sonar_dropout', 'navdata_loss', 'frame_loss')
+NON_NEGATIVE = ('video_latency', 'video_latency_max', 'image_noise', 'flow_sigma', 'attitude_sigma', 'accel_sigma',
+                'sonar_sigma', 'gust_sigma', 'flow_bias_walk', 'video_bitrate', 'exposure', 'ground_effect_height')
+
+
+def _check(path, scenario: SimScenario) -> None:
+    """The ranges of the values; the first one out of range is named."""
+    def numbers(values) -> bool:
+        return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+
+    if len(scenario.start) != 3 or not numbers(scenario.start):
+        raise ScenarioError(f'{path}: start needs [x, y, z] in m')
+    for name in PAIRS:
+        if len(getattr(scenario, name)) != 2 or not numbers(getattr(scenario, name)):
+            raise ScenarioError(f'{path}: {name} needs two numbers')
+    if scenario.video_fps <= 0:
+        raise ScenarioError(f'{path}: video_fps must be > 0')
+    for name in NON_NEGATIVE:
+        if getattr(scenario, name) < 0:
+            raise ScenarioError(f'{path}: {name} must be >= 0, not {getattr(scenario, name)!r}')
+    for name in FRACTIONS:
+        if not 0.0 <= getattr(scenario, name) < 1.0:
+            raise ScenarioError(f'{path}: {name} must be a fraction in [0, 1), not {getattr(scenario, name)!r}')
+    if scenario.gust_tau <= 0:
+        raise ScenarioError(f'{path}: gust_tau must be > 0 s')
+    if scenario.video_latency_max and scenario.video_latency_max < scenario.video_latency:
+        raise ScenarioError(f'{path}: video_latency_max must be 0 or at least video_latency')
+    low, high = scenario.gain_range
+    if not 0.0 < low <= high:
+        raise ScenarioError(f'{path}: gain_range needs 0 < low <= high, not {scenario.gain_range!r}')
+    if max(abs(a) for a in scenario.attitude_bias) > 0.1:
+        raise ScenarioError(f'{path}: attitude_bias beyond 0.1 rad (6 degrees) is not a trimmed drone')

@@ -14,6 +14,7 @@ from rclpy.node import Node
 from scipy.spatial.transform import Rotation
 
 from .emulator import DroneEmulator, EmulatorConfig
+from .room import Air
 from .scenario import ScenarioError, load_scenario
 from .scene import CameraScene, load_camera, load_pad
 
@@ -24,7 +25,7 @@ class SimNode(Node):
     def __init__(self, **kwargs):
         super().__init__('ardrone_sim', **kwargs)
         share = Path(get_package_share_directory('ardrone_sim'))
-        path = self.declare_parameter('scenario', str(share / 'sim' / 'paper.yaml')).value
+        path = self.declare_parameter('scenario', str(share / 'sim' / 'indoor.yaml')).value
         host = self.declare_parameter('host', '127.0.0.1').value
         ports = [self.declare_parameter(n, d).value for n, d in (('at_port', 5556), ('navdata_port', 5554),
                                                                  ('video_port', 5555))]
@@ -38,11 +39,17 @@ class SimNode(Node):
             EmulatorConfig(host, *ports, sc.video_fps, sc.video_latency, start=tuple(sc.start),
                            start_yaw=sc.yaw, flow_sigma=sc.flow_sigma, flow_bias=tuple(sc.flow_bias),
                            attitude_sigma=sc.attitude_sigma, accel_sigma=sc.accel_sigma, sonar_sigma=sc.sonar_sigma,
-                           seed=sc.seed, disturbances=sc.disturbances()))
+                           seed=sc.seed, disturbances=sc.disturbances(),
+                           air=Air(tuple(sc.wind), sc.gust_sigma, sc.gust_tau), flow_bias_walk=sc.flow_bias_walk,
+                           flow_scale=sc.flow_scale, attitude_bias=tuple(sc.attitude_bias),
+                           sonar_dropout=sc.sonar_dropout, navdata_loss=sc.navdata_loss,
+                           video_latency_max=sc.video_latency_max, frame_loss=sc.frame_loss,
+                           video_bitrate=sc.video_bitrate, ground_effect_height=sc.ground_effect_height))
         self.emulator.frame_source = CameraScene(
             load_pad(pad_path), front, load_camera(share / 'camera' / 'ardrone_bottom.yaml'), noise=sc.image_noise,
             seed=sc.seed, front_hd=load_camera(share / 'camera' / 'ardrone_front.yaml', 2.0),
-            codec=lambda: int(self.emulator.settings.get('video:video_codec', '129')))
+            codec=lambda: int(self.emulator.settings.get('video:video_codec', '129')), exposure=sc.exposure,
+            gain_range=tuple(sc.gain_range), frame_period=1.0 / sc.video_fps)
         self.truth = self.create_publisher(Odometry, 'sim/ground_truth', 10)
         self.create_timer(0.02, self.publish_truth)
         self.emulator.start()
@@ -72,7 +79,8 @@ class SimNode(Node):
         self.emulator.stop()
         stats = self.emulator.stats
         self.get_logger().info(f'stopped: {stats["navdata_sent"]} navdata packets sent, {stats["navdata_dropped"]} '
-                               f'dropped by the scenario, {stats["video_frames_sent"]} video frames')
+                               f'dropped by the scenario, {stats["video_frames_sent"]} video frames sent, '
+                               f'{stats["video_frames_lost"]} lost')
         return super().destroy_node()
 
 
