@@ -80,35 +80,49 @@ landing_controller:
   ros__parameters:
     rate: 25.0                    # Hz, control loop
     approach_altitude: 0.75
-    search_altitude: 1.5
+    search_altitude: 1.5          # m: relocation climbs here over where the pad should be
     switch_distance: 0.9
     acceptance_radius: 0.08
     retreat_radius: 0.25
     still_speed: 0.12
     still_time: 0.4
     descent_rate: 0.5
-    cutoff_height: 0.22
+    cutoff_height: 0.34           # m: the touchdown gate, where the bottom camera still has the whole 130 mm marker
+    touchdown_radius: 0.02        # m: through the gate only this close (led by the velocity over touchdown_lead)
+    touchdown_speed: 0.03         # m/s: and this slow
+    touchdown_lead: 0.3           # s
+    touchdown_sigma: 0.02         # m: and with a fix just now
+    centre_timeout: 5.0           # s at the gate without passing it: a retry (and a gate half as wide again)
+    final_descent_rate: 0.45      # m/s from the gate down, on the filter
+    vz_response: 0.8              # s: the drone's climb rate follows its command with this time constant
+    land_height: 0.09             # m: the land command (the skids about 4 cm up)
     approach_speed: 0.9
-    kp: 1.4
-    ki: 0.15
-    kd: 1.7
-    integral_limit: 0.4
+    switch_speed: 0.3             # m/s at the switch distance: the bottom camera picks the pad up without overshoot
+    slow_distance: 1.0            # m before the switch distance over which the approach slows down
+    kp: 8.0
+    ki: 6.0
+    kd: 4.0
+    integral_limit: 0.8
     integral_zone: 0.3            # m: integrate only this close to the target (no windup in transit)
     max_accel: 1.5
     kp_z: 1.2
     kp_yaw: 1.5
     align_yaw: true
-    search_yaw_rate: 0.6
-    search_bottom_time: 2.0
+    search_look_time: 1.0         # s: first a look ahead with the front camera
+    search_wide_altitude: 2.5     # m: then a turn up here with the bottom camera (covers about 1 m round)
+    search_wide_yaw_rate: 1.0     # rad/s
+    search_brake: 1.5             # 1/s: braking on the flow velocity while searching
+    search_yaw_rate: 0.6          # rad/s: then turns with the front camera
     search_climb_time: 2.5
-    search_low_altitude: 0.45     # m: first search height (near pads)
-    search_mid_altitude: 1.0      # m: second (far pads); the third is search_altitude
+    search_low_altitude: 0.45     # m: first front-camera height (near pads)
+    search_mid_altitude: 1.0      # m: second (far pads)
     sigma_known: 0.15
     descend_sigma_max: 0.04
     lost_sigma: 0.08
     lost_hold: 1.0
     unseen_sigma: 0.03            # m: a sigma above this in align with the pad in view by the estimate -> relocate
     bottom_view: 0.15             # footprint radius per height: the 130 mm pad whole in the 640x360 bottom view
+    view_ahead: 0.055             # m per m of height: the bottom image's centre lies ahead of the camera
     blind_time: 2.5               # s of dead reckoning in align before relocating
     relocate_step: 0.25           # m: growth of each relocation square (within the footprint at search_altitude)
     relocate_leg_time: 2.5        # s per corner

@@ -42,7 +42,8 @@ def _share(package: str, *parts: str) -> Path:
 
 def parse_args(argv):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--scenario', default=None, help='simulator scenario YAML (default: the paper\'s)')
+    parser.add_argument('--scenario', default=None,
+                        help='simulator scenario YAML (default: config/sim/indoor.yaml, the paper\'s start indoors)')
     parser.add_argument('--drone-ip', default=None, help='fly a real AR.Drone at this address instead')
     parser.add_argument('--params-file', default=None, help='node parameters (default: config/landing.yaml)')
     parser.add_argument('--timeout', type=float, default=90.0, help='give up after this many seconds')
@@ -71,7 +72,7 @@ class Monitor:
 
     def __init__(self):
         self.node = rclpy.create_node('landing_orchestrator')
-        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': []}
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': []}
         self.state = None
         n = self.node
         n.create_subscription(String, 'landing/phase', lambda m: self._phase(m.data), 10)
@@ -79,6 +80,7 @@ class Monitor:
         n.create_subscription(Odometry, 'landing/odom', lambda m: self._odometry('odom', m), 10)
         n.create_subscription(Odometry, 'sim/ground_truth', lambda m: self._odometry('truth', m), 10)
         n.create_subscription(PoseStamped, 'aruco_pose/pose', self._vision, 10)
+        n.create_subscription(Empty, 'ardrone/land', lambda _: self.series['land'].append(self.now()), 10)
         n.create_subscription(Twist, 'cmd_vel', lambda m: self.series['cmd'].append(
             (self.now(), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
         self.start_client = n.create_client(Trigger, 'landing/start')
@@ -179,7 +181,7 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
         pad = None
     else:
         from ardrone_sim.scenario import load_scenario
-        scenario_path = args.scenario or str(_share('ardrone_sim', 'sim', 'paper.yaml'))
+        scenario_path = args.scenario or str(_share('ardrone_sim', 'sim', 'indoor.yaml'))
         scenario = load_scenario(scenario_path)
         at, nav, video, local = free_ports(4)
         commands['sim'] = [executable('ardrone_sim', 'ardrone_sim_node'), '--ros-args', '-p',
@@ -257,7 +259,10 @@ def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -
     events = []
     if not truth:
         return events
-    land_at = next((t for t, p in s['phase'] if p in ('touchdown', 'landed', 'aborted')), math.inf)
+    # The first land command; a series without them (an older report, a bag) counts from the touchdown phase.
+    ended = next((t for t, p in s['phase'] if p in ('landed', 'aborted')), math.inf)
+    land_at = min([ended, *s['land']]) if s.get('land') else next(
+        (t for t, p in s['phase'] if p in ('touchdown', 'landed', 'aborted')), math.inf)
     airborne = next((r[0] for r in truth if r[3] > 0.2), None)
     if airborne is not None and any(airborne < r[0] < land_at and r[3] < GROUND for r in truth):
         events.append('touched the ground before the land command')

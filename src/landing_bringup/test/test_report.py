@@ -32,3 +32,13 @@ def test_a_drone_that_starts_on_the_ground_is_not_flagged_before_take_off():
     s = _series([(0, -1, 0, 0.05), (2, -1, 0, 0.5), (5, 0, 0, 0.8), (9, 0, 0, 0.05)],
                 [(0, 'idle'), (0.5, 'takeoff'), (8.5, 'touchdown'), (9.5, 'landed')])
     assert unsafe_events(s, 0.0) == []
+
+
+def test_ground_contact_in_the_final_descent_before_the_land_command():
+    """touchdown flies the last centimetres itself: only the land command makes a ground contact safe."""
+    points = [(0, -2, -1, 0.8), (5, 0, 0, 0.8), (8.6, 0.01, 0, 0.05), (9, 0.01, 0, 0.05)]
+    phases = [(0, 'idle'), (1, 'approach'), (8.5, 'touchdown'), (9.5, 'landed')]
+    early = {**_series(points, phases), 'land': [8.8]}
+    assert unsafe_events(early, 0.01) == ['touched the ground before the land command']
+    on_time = {**_series(points, phases), 'land': [8.55]}
+    assert unsafe_events(on_time, 0.01) == []

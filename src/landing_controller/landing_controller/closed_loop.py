@@ -5,6 +5,9 @@ camera's field of view and range, the bottom camera's footprint, both from the r
 is the truth plus centimetre noise; while it does not (the blind stretch, an occlusion, a camera pointing elsewhere)
 its error random-walks and drifts as landing_ekf's does on the flow velocity (bench_ekf), and its sigma grows to say
 so. The estimate reaches the controller `latency` late, and the controller runs at `rate` Hz.
+The room is the simulator's (ardrone_sim.room): steady wind and Gauss-Markov gusts, the drone's flow error (a
+wandering bias and a scale error, which its own hover brakes on, so it drifts while hovering and landing), and the
+ground effect.
 """
 from __future__ import annotations
 
@@ -12,7 +15,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from ardrone_sim.motion import MotionModel
+from ardrone_sim.motion import Dynamics, MotionModel
+from ardrone_sim.room import Air, FlowError, Gusts
 
 from .phases import ControllerConfig, Estimate, LandingController
 
@@ -32,6 +36,11 @@ class Scenario:
     latency: float = 0.04              # s, odom to controller
     duration: float = 40.0
     seed: int = 0
+    air: Air = field(default_factory=Air)
+    flow_bias: tuple = (0.0, 0.0)      # m/s, body forward and left: the drone's own velocity error
+    flow_bias_walk: float = 0.0        # m/s per sqrt(s)
+    flow_scale: float = 0.0
+    ground_effect_height: float = 0.0  # m
 
 
 @dataclass
@@ -63,19 +72,22 @@ def front_sees(rel_body: np.ndarray) -> bool:
 
 
 def bottom_sees(rel_body: np.ndarray) -> bool:
-    """Within the bottom camera's footprint (17 deg ahead, 11 behind, 24 to each side) and not too close."""
+    """The whole marker within the bottom camera's footprint (17 deg ahead, 11 behind, 24 to each side): so not
+    below about 0.25 m, where the 130 mm marker no longer fits the view."""
     x, y, z = rel_body
-    h = -z
-    if h < 0.12:
-        return False
-    return -math.tan(math.radians(11)) * h < x < math.tan(math.radians(17)) * h and abs(y) < math.tan(
-        math.radians(24)) * h
+    h, half = -z, PAD_SIZE / 2
+    ahead, behind, side = (math.tan(math.radians(a)) * h for a in (17, 11, 24))
+    return -behind < x - half and x + half < ahead and abs(y) + half < side
 
 
 def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), rate: float = 25.0,
              physics_rate: float = 100.0) -> Outcome:
     rng = np.random.default_rng(scenario.seed)
-    model = MotionModel(start=(0.0, 0.0, 0.0) if scenario.landed_start else scenario.start, yaw=scenario.yaw)
+    room_rng = np.random.default_rng([scenario.seed, 1])
+    gusts = Gusts(scenario.air, room_rng)
+    flow = FlowError(scenario.flow_bias, scenario.flow_bias_walk, scenario.flow_scale, room_rng)
+    model = MotionModel(dynamics=Dynamics(ground_effect_height=scenario.ground_effect_height),
+                        start=(0.0, 0.0, 0.0) if scenario.landed_start else scenario.start, yaw=scenario.yaw)
     if scenario.landed_start:
         model.state.position[:2] = scenario.start[:2]
     controller = LandingController(config)
@@ -120,13 +132,15 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
             drone_state = 'disconnected' if link_down else ('emergency' if s.mode == 'emergency' else s.mode)
             battery = 0.1 if scenario.battery_drop_at is not None and t >= scenario.battery_drop_at else 0.8
             altitude = s.position[2] + rng.normal(0, 0.01) if s.position[2] > 0.2 else None  # the sonar
-            decision = controller.step(t, estimate, drone_state, battery, altitude)
+            body = model.body_velocity()
+            flow_velocity = np.array([body[0], -body[1]]) + model.flow_error + rng.normal(0, 0.03, 2)
+            decision = controller.step(t, estimate, drone_state, battery, altitude, flow_velocity)
             for action in decision.actions:
                 if action == 'takeoff':
                     takeoff = True
                 elif action == 'land':
                     takeoff = False
-                elif action.startswith('camera_'):
+                elif action in ('camera_front', 'camera_bottom'):
                     camera = action.split('_')[1]
             cmd = decision.command
             max_tilt = max(max_tilt, abs(cmd.forward), abs(cmd.left))
@@ -136,6 +150,11 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
             if controller.phase in ('landed', 'aborted') and s.mode == 'landed':
                 break
         was_flying = s.mode in ('flying', 'hovering', 'landing')
+        model.wind = np.asarray(scenario.air.wind, float)
+        model.disturbance = gusts.step(dt) if s.mode != 'landed' else np.zeros(2)
+        flow.step(dt)
+        body = model.body_velocity()
+        model.flow_error = flow.error((body[0], -body[1]))
         model.step(dt, takeoff, pcmd)
         if was_flying and model.state.mode == 'landed' and touchdown_t is None:
             touchdown_t = t

@@ -1,5 +1,6 @@
-"""ROS 2 node: landing/odom, ardrone/state, ardrone/battery, ardrone/sonar -> cmd_vel, ardrone/takeoff, ardrone/land, the
-ardrone/camera service, landing/phase; offers landing/start and landing/abort. All the logic is phases.py's."""
+"""ROS 2 node: landing/odom, ardrone/state, ardrone/battery, ardrone/sonar, ardrone/velocity -> cmd_vel, ardrone/takeoff,
+ardrone/land, the ardrone/camera service, landing/phase; offers landing/start and landing/abort. All the logic is
+phases.py's."""
 from __future__ import annotations
 
 import dataclasses
@@ -7,7 +8,7 @@ import math
 
 import numpy as np
 import rclpy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
@@ -29,7 +30,12 @@ RANGES = {  # parameter: (low, high); every float and int field of ControllerCon
     'approach_speed': (0.1, 3.0), 'kp': (0.0, 20.0), 'ki': (0.0, 10.0), 'kd': (0.0, 20.0),
     'integral_limit': (0.0, 5.0), 'integral_zone': (0.0, 10.0), 'max_accel': (0.1, 10.0), 'kp_z': (0.0, 10.0),
     'kp_yaw': (0.0, 10.0),
-    'search_yaw_rate': (0.05, 3.0), 'search_bottom_time': (0.0, 30.0), 'search_climb_time': (0.0, 30.0),
+    'search_yaw_rate': (0.05, 3.0), 'search_climb_time': (0.0, 30.0), 'search_look_time': (0.0, 30.0),
+    'search_wide_altitude': (0.3, 3.0), 'search_wide_yaw_rate': (0.05, 3.0), 'search_brake': (0.0, 10.0),
+    'touchdown_radius': (0.005, 0.5), 'touchdown_speed': (0.005, 1.0), 'touchdown_lead': (0.0, 2.0),
+    'touchdown_sigma': (0.001, 1.0), 'centre_timeout': (0.5, 60.0), 'final_descent_rate': (0.05, 1.5),
+    'vz_response': (0.05, 5.0), 'land_height': (0.0, 1.0), 'switch_speed': (0.05, 3.0), 'slow_distance': (0.0, 5.0),
+    'view_ahead': (-0.5, 0.5),
     'search_low_altitude': (0.25, 3.0), 'search_mid_altitude': (0.25, 3.0), 'sigma_known': (0.01, 5.0),
     'descend_sigma_max': (0.005, 1.0), 'lost_sigma': (0.01, 5.0), 'lost_hold': (0.0, 30.0),
     'unseen_sigma': (0.005, 1.0), 'bottom_view': (0.01, 2.0), 'blind_time': (0.1, 30.0), 'relocate_step': (0.05, 2.0),
@@ -68,6 +74,7 @@ class LandingControllerNode(Node):
         self.drone_state: str | None = None
         self.battery: float | None = None
         self.altitude: float | None = None
+        self.flow: np.ndarray | None = None
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self.takeoff_pub = self.create_publisher(Empty, 'ardrone/takeoff', 10)
         self.land_pub = self.create_publisher(Empty, 'ardrone/land', 10)
@@ -77,6 +84,7 @@ class LandingControllerNode(Node):
         self.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'drone_state', m.data), 10)
         self.create_subscription(BatteryState, 'ardrone/battery', self.on_battery, 10)
         self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, qos_profile_sensor_data)
+        self.create_subscription(TwistStamped, 'ardrone/velocity', self.on_velocity, qos_profile_sensor_data)
         self.create_service(Trigger, 'landing/start', self.on_start)
         self.create_service(Trigger, 'landing/abort', self.on_abort)
         self.create_timer(1.0 / self.get_parameter('rate').value, self.tick)
@@ -124,6 +132,11 @@ class LandingControllerNode(Node):
         valid = math.isfinite(msg.range) and msg.min_range <= msg.range <= msg.max_range
         self.altitude = msg.range if valid else None
 
+    def on_velocity(self, msg: TwistStamped) -> None:
+        """The drone's own flow velocity (body forward, left), to brake on while searching."""
+        v = msg.twist.linear
+        self.flow = np.array([v.x, v.y]) if math.isfinite(v.x) and math.isfinite(v.y) else None
+
     def on_start(self, _request, response):
         response.success = self.controller.start()
         response.message = 'landing started' if response.success else f'busy: {self.controller.phase}'
@@ -136,7 +149,7 @@ class LandingControllerNode(Node):
 
     def tick(self) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
-        decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude)
+        decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude, self.flow)
         for action in decision.actions:
             if action == 'takeoff':
                 self.takeoff_pub.publish(Empty())

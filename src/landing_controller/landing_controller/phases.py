@@ -1,26 +1,39 @@
 """The landing as a state machine. Each phase has an entry condition, an exit condition and a timeout:
 
   idle --start--> takeoff (if landed) --flying--> search --pad estimated--> approach --close, or the pad leaves the
-  front view--> align --centred and still--> descend --below the cut-off height--> touchdown --landed--> landed
+  front view--> align --centred and still--> descend --centred and slow at the cut-off height--> touchdown --landed-->
+  landed
 
-- search: the marker was never seen: at three heights in turn (low, where the front camera sees the nearest pads;
-  middle, where it sees the far ones; high, where the bottom camera's footprint is widest), a full turn with the
-  front camera and a look down with the bottom one, until the filter has a pad.
-- approach: front camera; fly to a point above the pad at the approach height, facing it.
-- align: bottom camera; fly over the pad and hold there, yaw along the pad's axes if asked (once the bottom camera
-  sees the pad, not on dead reckoning); when the estimate says the bottom camera should see the pad (within
-  `bottom_view` x height of it) but its covariance keeps growing (it does not), or after `blind_time` without
-  seeing it, relocate (a retry): climb to the search height over where the pad should be, where the footprint is
-  larger, then fly squares growing around it.
+- search: the marker was never seen. A look ahead with the front camera (`search_look_time`), then over where the
+  drone is: a climb to `search_wide_altitude`, turning with the bottom camera, whose footprint then covers the floor within about a metre all round; then at two heights in
+  turn (low, where the front camera sees the nearest pads beyond that; middle, where it sees the far ones) a full
+  turn with the front camera; until the filter has a pad. The drone brakes on its own flow velocity all the while.
+- approach: front camera; fly to a point above the pad at the approach height, facing it, slowing down towards the
+  switch distance so the bottom camera picks the pad up without overshooting it.
+- align: bottom camera; fly over the pad and hold there (coming down from a search height no faster than the pad
+  stays in the footprint), yaw along the pad's axes if asked (once the bottom camera sees the pad, not on dead
+  reckoning); when the estimate says the bottom camera should see the pad (within `bottom_view` x height of it) but
+  its covariance keeps growing (it does not), or after `blind_time` without seeing it, relocate (a retry): climb to
+  the search height over where the pad should be, where the footprint is larger, then fly squares growing around it.
 - descend: only inside the acceptance radius, only slowly, and only while the estimate is sure; the descent rate is
-  scaled by the error; outside the retreat radius it climbs back to align (a retry).
-- touchdown: below the cut-off height, the land command (the ground effect makes the last centimetres uncontrollable).
+  scaled by the error and eases to `final_descent_rate` at the cut-off height; outside the retreat radius it climbs
+  back to align (a retry). The cut-off height is the touchdown gate: the lowest height where the bottom camera still
+  has the whole 130 mm marker (about 0.33 m, held with the pad in the middle of the image, which looks a little
+  ahead). The descent goes on through it only when the estimate led by its velocity over `touchdown_lead` is within
+  `touchdown_radius` and the drone slower than `touchdown_speed`; otherwise it climbs back into view and re-centres;
+  not within `centre_timeout` is a retry, and each such retry widens the radius by half (a gusty room).
+- touchdown: down at `final_descent_rate` on the filter (the marker no longer fits the bottom view), holding the
+  position, then at `land_height` the land command; the drone's own manoeuvre has centimetres left to fall (the
+  ground effect makes them uncontrollable).
 - aborted: from anywhere, by request or by failure (timeout, too many retries, drone in emergency or disconnected,
   battery low); the failsafe lands in place or hovers.
 
 Loss handling: no estimate for `estimate_timeout` -> hover; marker lost (covariance above `lost_sigma`) during align
 or descend -> hold `lost_hold` s, then relocate or align again, up to `max_retries` times in all.
-Nothing here imports rclpy; node.py feeds it landing/odom, ardrone/state and the battery, and sends what it decides.
+Guidance flies on the estimate led by its age (the odometry is a few tens of milliseconds old when it arrives), and
+its integral keeps working across align and descend, so a steady wind stays compensated down to the floor.
+Nothing here imports rclpy; node.py feeds it landing/odom, ardrone/state, the battery, the sonar and the drone's flow
+velocity, and sends what it decides.
 """
 from __future__ import annotations
 
@@ -53,19 +66,32 @@ class ControllerConfig:
     still_speed: float = 0.12            # m/s: descend only slower than this
     still_time: float = 0.4              # s
     descent_rate: float = 0.5            # m/s at zero error
-    cutoff_height: float = 0.22          # m: land command below
+    cutoff_height: float = 0.34          # m: the touchdown gate, where the bottom camera still has the whole marker
+    final_descent_rate: float = 0.45     # m/s through it and down, holding the position on the filter
+    vz_response: float = 0.8             # s: time constant of the drone's climb rate (protocol reference: 0.7-1.25)
+    land_height: float = 0.09            # m: the land command below (the skids a few centimetres up)
+    touchdown_radius: float = 0.02       # m: the land command only when the manoeuvre will end this close
+    touchdown_speed: float = 0.03        # m/s: and the drone is slower than this
+    touchdown_lead: float = 0.3          # s: the land manoeuvre's drift is led by the velocity over this time
+    touchdown_sigma: float = 0.02        # m: and the estimate had a fix just now (a fix gives under 0.015)
+    centre_timeout: float = 5.0          # s at the cut-off height without passing the gate: a retry
     approach_speed: float = 0.9          # m/s, largest horizontal speed asked for
-    kp: float = 1.4
-    ki: float = 0.15
-    kd: float = 1.7
-    integral_limit: float = 0.4          # m/s^2 of the integral's contribution
+    switch_speed: float = 0.3            # m/s, largest speed at the switch distance (the blind stretch)
+    slow_distance: float = 1.0           # m before the switch distance over which the approach slows down
+    kp: float = 8.0                      # m/s^2 per m: stiff, so a gust of 0.1 m/s^2 moves the drone about 1 cm
+    ki: float = 6.0                      # m/s^2 per m s: the steady wind is trimmed out within a second or two
+    kd: float = 4.0                      # m/s^2 per m/s, on the measured velocity (damping about 0.7)
+    integral_limit: float = 0.8          # m/s^2 of the integral's contribution
     integral_zone: float = 0.3           # m: the integral trims the hover near its target, not the transit to it
     max_accel: float = 1.5               # m/s^2
     kp_z: float = 1.2
     kp_yaw: float = 1.5
     align_yaw: bool = True
-    search_yaw_rate: float = 0.6         # rad/s
-    search_bottom_time: float = 2.0      # s of looking down with the bottom camera after each turn
+    search_yaw_rate: float = 0.6         # rad/s, turning with the front camera
+    search_look_time: float = 1.0        # s of looking ahead with the front camera before anything else
+    search_wide_altitude: float = 2.5    # m: then the bottom camera from here (footprint about 1 m round)
+    search_wide_yaw_rate: float = 1.0    # rad/s, turning there
+    search_brake: float = 1.5            # 1/s: braking on the flow velocity while searching
     search_climb_time: float = 2.5       # s to reach the next search height
     search_low_altitude: float = 0.45    # m: the first search height (the front camera sees pads from 1.3 m)
     search_mid_altitude: float = 1.0     # m: the second (it sees pads 2.8-4.5 m away, under 21.5 deg and tall enough)
@@ -75,6 +101,7 @@ class ControllerConfig:
     lost_hold: float = 1.0               # s
     unseen_sigma: float = 0.03           # m: above this the filter has had no fix for a while (a fix gives <0.01)
     bottom_view: float = 0.15            # m of footprint radius per m of height where the bottom camera sees a pad
+    view_ahead: float = 0.055            # m per m of height: the bottom image's centre lies ahead of the camera
     blind_time: float = 2.5              # s: align flies to the pad on dead reckoning this long at most
     relocate_step: float = 0.25          # m: how much each relocation square grows
     relocate_leg_time: float = 2.5       # s per corner of the relocation squares
@@ -94,6 +121,15 @@ class ControllerConfig:
     limits: DroneLimits = field(default_factory=DroneLimits)
 
 
+HOLDING = ('align', 'descend', 'touchdown')  # phases over the pad: guidance keeps its integral between them
+
+
+def _led(estimate: Estimate, t: float) -> Estimate:
+    """The estimate carried forward from its stamp to t on its own velocity (the odometry's age)."""
+    age = max(0.0, t - estimate.t)
+    return Estimate(t, estimate.position + age * estimate.velocity, estimate.velocity, estimate.yaw, estimate.sigma)
+
+
 @dataclass
 class Decision:
     """What to do now: the command, one-shot actions (takeoff, land, camera_front, camera_bottom), the phase."""
@@ -111,6 +147,7 @@ class LandingController:
         self.c = c = config
         gains = PidGains(c.kp, c.ki, c.kd, c.integral_limit, c.max_accel)
         self.pid = [Pid(gains), Pid(gains)]
+
         self.limiter = RateLimiter(c.command_rate_limit)
         self.phase = 'idle'
         self.since = 0.0
@@ -127,6 +164,10 @@ class LandingController:
         self._dt = 0.0
         self._camera = 'front'
         self._altitude: float | None = None
+        self._flow: np.ndarray | None = None
+        self._centring_since: float | None = None
+        self._land_sent_at: float | None = None
+        self._gate_failures = 0
 
     # Requests -----------------------------------------------------------------------------------------------------
 
@@ -134,6 +175,7 @@ class LandingController:
         if self.phase not in ('idle', 'landed', 'aborted'):
             return False
         self._start_requested = True
+        self._gate_failures = 0
         return True
 
     def abort(self, reason: str = 'abort requested') -> None:
@@ -142,14 +184,19 @@ class LandingController:
     # The loop -----------------------------------------------------------------------------------------------------
 
     def step(self, t: float, estimate: Estimate | None, drone_state: str | None,
-             battery: float | None = None, altitude: float | None = None) -> Decision:
-        """One control tick; altitude is the sonar's (m), used only while searching (no estimate yet)."""
+             battery: float | None = None, altitude: float | None = None,
+             flow_velocity: np.ndarray | None = None) -> Decision:
+        """One control tick; altitude is the sonar's (m) and flow_velocity the drone's own (body forward and left,
+        m/s), both used only while searching (no estimate yet)."""
         self._altitude = altitude
+        self._flow = None if flow_velocity is None else np.asarray(flow_velocity, float)[:2]
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
         self._dt = dt
         self._actions = []
-        fresh = estimate if estimate is not None and t - estimate.t <= self.c.estimate_timeout else None
+        fresh = None
+        if estimate is not None and t - estimate.t <= self.c.estimate_timeout:
+            fresh = _led(estimate, t)
         failure = self._failure(drone_state, battery)
         if fresh is not None and np.linalg.norm(fresh.position[:2]) > self.c.geofence and self.phase in (
                 'approach', 'align', 'relocate', 'descend'):
@@ -186,13 +233,14 @@ class LandingController:
         if phase == 'align' and self._camera != 'bottom':
             self._actions.append('camera_bottom')
             self._camera = 'bottom'
-        if phase == 'touchdown':
-            self._actions.append('land')
         self.history.append((t, phase, reason))
+        keep_integral = self.phase in HOLDING and phase in HOLDING  # the same target: the wind has not changed
         self.phase, self.since, self.reason = phase, t, reason
-        self._still_since = self._lost_since = self._unseen_since = None
-        for pid in self.pid:
-            pid.reset()
+        self._still_since = self._lost_since = self._unseen_since = self._centring_since = None
+        self._land_sent_at: float | None = None
+        if not keep_integral:
+            for pid in self.pid:
+                pid.reset()
 
     def _timed_out(self, t: float, limit: float) -> bool:
         if t - self.since > limit:
@@ -225,28 +273,34 @@ class LandingController:
             return HOVER
         if self._timed_out(t, self.c.search_timeout):
             return HOVER
-        # At each search height in turn (low, middle, high; by the sonar): a full turn with the front camera, then a
-        # look straight down with the bottom camera. The front camera looks at most 21.5 deg down: low, it sees the
-        # nearest pads; higher, far pads look less foreshortened; high, the bottom camera's footprint is widest.
-        turn = 2 * math.pi / self.c.search_yaw_rate
-        stage = turn + self.c.search_bottom_time + self.c.search_climb_time
-        k, into = divmod(t - self.since, stage)
-        height = (self.c.search_low_altitude, self.c.search_mid_altitude, self.c.search_altitude)[int(k) % 3]
+        camera, height, yaw_rate = self._search_stage(t - self.since)
+        if camera != self._camera:
+            self._camera = camera
+            self._actions.append('camera_' + camera)
         climb = 0.0
         if self._altitude is not None:
             climb = float(np.clip(self.c.kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
                                   self.c.limits.control_vz_max))
-        if into < self.c.search_climb_time:
-            camera, yaw_rate = self._camera, 0.0
-        elif into < self.c.search_climb_time + turn:
-            camera, yaw_rate = 'front', self.c.search_yaw_rate
-        else:
-            camera, yaw_rate = 'bottom', 0.0
-        if camera != self._camera:
-            self._camera = camera
-            self._actions.append('camera_' + camera)
-        return Command(0.0, 0.0, float(np.clip(climb / self.c.limits.control_vz_max, -1, 1)),
-                       float(np.clip(yaw_rate / self.c.limits.control_yaw, -1, 1)))
+        # Brake on the drone's own flow velocity (body frame): a turning drone is not in hover mode, so nothing else
+        # holds it against the wind.
+        brake = np.zeros(2) if self._flow is None else -self.c.search_brake * self._flow
+        velocity = np.zeros(3) if self._flow is None else np.array([*self._flow, 0.0])
+        return to_command(brake, velocity, 0.0, climb, yaw_rate, self.c.limits)
+
+    def _search_stage(self, elapsed: float) -> tuple[str, float, float]:
+        """(camera, height, yaw rate) of the search at `elapsed` s: a look ahead where the drone is, the wide look
+        down, then front turns at the low and middle heights, over and over."""
+        c = self.c
+        if elapsed < c.search_look_time:
+            return 'front', self._altitude or c.search_low_altitude, 0.0
+        elapsed -= c.search_look_time
+        wide = c.search_climb_time + 2 * math.pi / c.search_wide_yaw_rate
+        if elapsed < wide:
+            return 'bottom', c.search_wide_altitude, c.search_wide_yaw_rate
+        stage = c.search_climb_time + 2 * math.pi / c.search_yaw_rate
+        k, into = divmod(elapsed - wide, stage)
+        height = (c.search_low_altitude, c.search_mid_altitude)[int(k) % 2]
+        return 'front', height, (0.0 if into < c.search_climb_time else c.search_yaw_rate)
 
     def _approach(self, t, est, drone_state):
         if self._timed_out(t, self.c.approach_timeout) or est is None:
@@ -258,7 +312,10 @@ class LandingController:
                         'the pad left the front view')
             return HOVER
         facing = math.atan2(offset[1], offset[0])
-        return self._fly(est, np.array([0.0, 0.0, self.c.approach_altitude]), facing)
+        # Slow down towards the switch: at switch_distance no faster than switch_speed.
+        slowing = float(np.clip((distance - self.c.switch_distance) / self.c.slow_distance, 0.0, 1.0))
+        speed = self.c.switch_speed + slowing * (self.c.approach_speed - self.c.switch_speed)
+        return self._fly(est, np.array([0.0, 0.0, self.c.approach_altitude]), facing, speed=speed)
 
     def _align(self, t, est, drone_state):
         if self._timed_out(t, self.c.align_timeout) or est is None:
@@ -276,7 +333,10 @@ class LandingController:
         # Keep the heading while flying blind: turning then adds to the dead-reckoning error (a run turned 0.6 rad
         # over the blind stretch and arrived 25 cm off, its flow bias estimate spoilt by the correcting fix).
         yaw = self._pad_yaw(est) if est.sigma <= self.c.lost_sigma else None
-        return self._fly(est, np.array([0.0, 0.0, self.c.approach_altitude]), yaw)
+        # Coming down from a search height: no lower than where the pad stays well inside the footprint.
+        keep = 0.0 if est.sigma > self.c.lost_sigma else error / (0.7 * self.c.bottom_view)
+        height = max(self.c.approach_altitude, min(est.position[2], keep))
+        return self._fly(est, np.array([0.0, 0.0, height]), yaw)
 
     def _relocate(self, t, est, drone_state):
         if est is not None and est.sigma < self.c.lost_sigma * 0.75:
@@ -299,27 +359,73 @@ class LandingController:
             return HOVER
         if self._lost(t, est):
             return self._retry(t, 'marker lost during the descent')
+        c = self.c
         error = float(np.linalg.norm(est.position[:2]))
-        if error > self.c.retreat_radius:
+        if error > c.retreat_radius:
             return self._retry(t, f'{100 * error:.0f} cm off the pad')
-        if est.position[2] < self.c.cutoff_height:
-            self._enter('touchdown', t, f'below {self.c.cutoff_height:.2f} m')
+        z = est.position[2]
+        gate = self._gate(est)
+        if z < c.cutoff_height and gate is None:
+            self._enter('touchdown', t, f'centred at {z:.2f} m ({100 * error:.1f} cm, '
+                                        f'{100 * float(np.linalg.norm(est.velocity[:2])):.0f} cm/s)')
             return HOVER
-        scale = float(np.clip(1.0 - error / (1.5 * self.c.acceptance_radius), 0.0, 1.0))
-        if est.sigma > self.c.descend_sigma_max:
+        scale = float(np.clip(1.0 - error / (1.5 * c.acceptance_radius), 0.0, 1.0))
+        if est.sigma > c.descend_sigma_max:
             scale = 0.0  # pause: not sure enough where the pad is
-        climb = -self.c.descent_rate * scale
-        return self._fly(est, np.array([0.0, 0.0, est.position[2]]), self._pad_yaw(est), climb_rate=climb)
+        # Slow to final_descent_rate at the cut-off height (the climb rate follows its command within about a
+        # second). Near it, go on only through an open gate; else hold just above it and re-centre.
+        rate = min(c.descent_rate, c.final_descent_rate + (z - c.cutoff_height) / c.vz_response) * scale
+        if gate is not None and z < c.cutoff_height + c.final_descent_rate * c.vz_response:
+            self._centring_since = self._centring_since or t
+            if t - self._centring_since > c.centre_timeout:
+                self._gate_failures += 1
+                return self._retry(t, f'not centred at the cut-off height within {c.centre_timeout:.0f} s ({gate})')
+            rate = -float(np.clip(c.kp_z * (c.cutoff_height + 0.02 - z), -c.descent_rate, c.descent_rate))
+        return self._fly(est, self._in_view(est, z), self._pad_yaw(est), climb_rate=-rate)
+
+    def _gate(self, est: Estimate) -> str | None:
+        """Why the drone may not go down through the cut-off height yet (None: it may): where its landing will end
+        (the estimate led by its velocity over touchdown_lead) is off the hold point, it moves, or the estimate
+        has had no recent fix."""
+        c = self.c
+        ends_at = est.position[:2] - self._in_view(est, 0.0)[:2] + c.touchdown_lead * est.velocity[:2]
+        speed = float(np.linalg.norm(est.velocity[:2]))
+        radius = c.touchdown_radius * (1.0 + 0.5 * self._gate_failures)  # wider after each gate that timed out
+        if float(np.linalg.norm(ends_at)) >= radius:
+            return f'{100 * float(np.linalg.norm(ends_at)):.1f} cm off'
+        if speed >= c.touchdown_speed:
+            return f'{100 * speed:.0f} cm/s'
+        if est.sigma > c.touchdown_sigma:
+            return f'sigma {100 * est.sigma:.1f} cm'
+        return None
 
     def _touchdown(self, t, est, drone_state):
+        """Down from the cut-off height at final_descent_rate, holding the position on the filter, and the land
+        command at land_height, where the drone's own landing manoeuvre has only centimetres to fall."""
         if drone_state == 'landed':
             self._enter('landed', t, 'the drone reports landed')
-        elif t - self.since > self.c.touchdown_timeout:
+            return HOVER
+        if self._land_sent_at is None and (est is None or est.position[2] < self.c.land_height):
+            self._actions.append('land')
+            self._land_sent_at = t
+        if self._land_sent_at is None:  # the hold point's view offset shrinks to nothing on the way down
+            c = self.c
+            middle = 0.5 * (c.cutoff_height + c.land_height)  # then still over the centre for the last of it
+            share = float(np.clip((est.position[2] - middle) / (c.cutoff_height - middle), 0.0, 1.0))
+            target = self._in_view(est, 0.0) * share
+            return self._fly(est, target, self._pad_yaw(est), climb_rate=-c.final_descent_rate)
+        if t - self._land_sent_at > self.c.touchdown_timeout:
             self._actions.append('land')  # ask again
-            self.since = t
+            self._land_sent_at = t
         return HOVER
 
     # Helpers ------------------------------------------------------------------------------------------------------
+
+    def _in_view(self, est: Estimate, height: float) -> np.ndarray:
+        """Where to hold so that the pad sits in the middle of the bottom image (which looks a little ahead): low
+        down, that keeps the whole marker in view a few centimetres longer."""
+        ahead = self.c.view_ahead * max(est.position[2], 0.0)
+        return np.array([-ahead * math.cos(est.yaw), -ahead * math.sin(est.yaw), height])
 
     def _in_bottom_view(self, est: Estimate) -> bool:
         """Whether, by the estimate, the bottom camera has the whole pad in view."""
@@ -355,12 +461,14 @@ class LandingController:
             return None
         return round(est.yaw / (math.pi / 2)) * (math.pi / 2)  # the nearest of the pad's axes
 
-    def _fly(self, est: Estimate, target: np.ndarray, yaw: float | None, climb_rate: float | None = None) -> Command:
-        """PID towards target (landing_pad), facing yaw (None: keep), at climb_rate (None: hold target height)."""
+    def _fly(self, est: Estimate, target: np.ndarray, yaw: float | None, climb_rate: float | None = None,
+             speed: float | None = None) -> Command:
+        """PID towards target (landing_pad), facing yaw (None: keep), at climb_rate (None: hold target height), no
+        faster than speed (None: approach_speed)."""
         c = self.c
         error = target[:2] - est.position[:2]
         norm = float(np.linalg.norm(error))
-        limit = c.approach_speed * c.kd / c.kp  # the error that asks for approach_speed at equilibrium
+        limit = (c.approach_speed if speed is None else speed) * c.kd / max(c.kp, 1e-9)  # asks for that speed
         if norm > limit:
             error = error * (limit / norm)
         near = norm < c.integral_zone

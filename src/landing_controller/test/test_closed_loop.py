@@ -116,3 +116,70 @@ def test_align_relocates_when_the_pad_should_be_in_view_but_the_filter_gets_no_f
 def test_align_waits_while_the_filter_keeps_getting_fixes():
     phases, _ = _align_over_the_pad(sigma_rate=0.0)  # the estimate stays sure: the marker is seen
     assert 'relocate' not in phases
+
+
+def _at_the_gate(offset: float):
+    """A controller descending over the pad with the estimate `offset` m off it (sure, still) just below the cut-off
+    height: the decisions of 3 s of ticks, and the controller."""
+    from landing_controller.phases import Estimate, LandingController
+    controller = LandingController()
+    controller.start()
+    config = controller.c
+    high = Estimate(0.0, np.array([0.0, 0.0, 0.75]), np.zeros(3), 0.0, 0.01)
+    for k in range(40):  # align, centred and still, until it descends
+        controller.step(0.04 * k, Estimate(0.04 * k, high.position, high.velocity, 0.0, 0.01), 'flying')
+    assert controller.phase == 'descend'
+    decisions = []
+    for k in range(75):
+        t = 1.6 + 0.04 * k
+        hold = controller._in_view(high, 0.0)[:2]
+        estimate = Estimate(t, np.array([hold[0] + offset, hold[1], config.cutoff_height - 0.005]), np.zeros(3),
+                            0.0, 0.01)
+        decisions.append(controller.step(t, estimate, 'flying'))
+    return decisions, controller
+
+
+def test_the_touchdown_gate_holds_an_estimate_5_cm_off_at_the_cut_off_height():
+    decisions, controller = _at_the_gate(0.05)
+    assert all(d.phase == 'descend' and 'land' not in d.actions for d in decisions)
+    assert all(d.command.up > 0.0 for d in decisions[5:])  # back up into the bottom camera's view
+    assert decisions[-1].command.forward < 0.0  # and re-centring: the pad is behind
+
+
+def test_the_touchdown_gate_passes_a_centred_estimate_and_lands_below_land_height():
+    decisions, controller = _at_the_gate(0.005)
+    assert decisions[0].phase == 'touchdown' and decisions[1].command.up < 0.0
+    from landing_controller.phases import Estimate
+    low = Estimate(5.0, np.array([0.0, 0.0, controller.c.land_height - 0.01]), np.zeros(3), 0.0, 0.02)
+    assert 'land' in controller.step(5.0, low, 'flying').actions
+
+
+def test_not_centred_at_the_gate_within_its_timeout_is_a_retry():
+    from landing_controller.phases import Estimate, LandingController
+    controller = LandingController()
+    controller.start()
+    for k in range(40):
+        controller.step(0.04 * k, Estimate(0.04 * k, np.array([0.0, 0.0, 0.75]), np.zeros(3), 0.0, 0.01), 'flying')
+    assert controller.phase == 'descend'
+    t = 1.6
+    while controller.phase == 'descend' and t < 10.0:
+        controller.step(t, Estimate(t, np.array([0.05, 0.0, 0.33]), np.zeros(3), 0.0, 0.01), 'flying')
+        t += 0.04
+    assert controller.phase == 'align' and 'not centred at the cut-off height' in controller.reason
+    assert 1.6 + controller.c.centre_timeout < t < 1.6 + controller.c.centre_timeout + 0.5
+
+
+@pytest.mark.parametrize('bearing', np.linspace(-math.pi, math.pi, 8, endpoint=False))
+def test_a_pad_within_a_metre_of_the_start_is_found_within_15_s(bearing):
+    """Under, beside or behind the drone, where the front camera cannot see it: the wide look down finds it."""
+    for r in (0.3, 1.0):
+        start = (r * math.cos(bearing), r * math.sin(bearing), 0.75)
+        outcome = simulate(Scenario(start=start, yaw=0.4, seed=int(100 + 10 * bearing + 10 * r), duration=45.0))
+        found = next(t for t, p, _ in outcome.phases if p in ('approach', 'align'))
+        assert found < 15.0 and outcome.landed and outcome.error < 0.04, outcome.phases
+
+
+def test_a_landing_in_the_gusty_room_lands_within_5_cm():
+    from landing_controller.bench import family, paper_scenario
+    outcomes = [simulate(paper_scenario(k, family('gusty'))) for k in range(3)]
+    assert all(o.landed and not o.unsafe and o.error < 0.05 for o in outcomes), [o.error for o in outcomes]
