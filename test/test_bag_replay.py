@@ -34,11 +34,12 @@ def _report(folder):
 
 @pytest.fixture(scope='module')
 def recorded(tmp_path_factory):
-    """One recorded landing of the paper's scenario: (run folder, its live report)."""
+    """One recorded landing from the paper's start in the calm world (replay is judged here, not the room): (run
+    folder, its live report)."""
     runs = tmp_path_factory.mktemp('runs')
     domain = 1 + (os.getpid() * 11) % 100
-    done = _run([installed('landing_bringup', 'land'), '--record', '--quiet', '--no-plots', '--timeout', '60'],
-                runs, domain)
+    done = _run([installed('landing_bringup', 'land'), '--record', '--quiet', '--no-plots', '--timeout', '60',
+                 '--scenario', str(WORKSPACE / 'config' / 'sim' / 'calm.yaml')], runs, domain)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     folder = next(runs.glob('land-*'))
     return folder, _report(folder)
