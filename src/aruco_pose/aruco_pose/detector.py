@@ -5,8 +5,11 @@ Tracking crops a window around the markers found in the previous frame and shrin
 image. The cost per frame then hardly depends on range. Nothing found in the window -> the full frame.
 
 Refinements: OpenCV's none, subpix, contour and apriltag, and `edges` (edges.py): OpenCV finds the markers unrefined,
-then the four outer edges are fitted in undistorted coordinates. With `edges` the full frame is searched
-coarse to fine: first at half resolution (near and mid-range markers), then at full resolution (small, far ones).
+then the four outer edges are fitted in undistorted coordinates; a marker whose edges cannot be fitted gets
+cornerSubPix instead (counted in edge_fallbacks), never its unrefined corners. With `edges` the full frame is searched
+coarse to fine: first at half resolution (near and mid-range markers), then, unless that found every marker wanted,
+at full resolution with OpenCV's own thresholds (small, far ones, and any the coarse pass missed), so no marker that
+a plain ArucoDetector finds is lost.
 """
 from __future__ import annotations
 
@@ -98,6 +101,7 @@ class MarkerDetector:
         self._last: Detection | None = None
         self.full_frame_runs = 0
         self.window_runs = 0
+        self.edge_fallbacks = 0
 
     def reset(self) -> None:
         """Forget the last detection, e.g. when the camera changes."""
@@ -124,11 +128,20 @@ class MarkerDetector:
         if min(gray.shape) >= 200:  # half resolution, windows 3 and 13 px: near and mid-range markers, cheaply
             half = cv2.resize(gray, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
             found = self._detect(self._coarse(half.shape, 32.0, 13), half, scale=0.5)
-        if not len(found):  # full resolution, OpenCV's three windows: small, far markers
-            found = self._detect(self._coarse(gray.shape, 16.0, 23), gray)
+        if self._wanted is None or not self._wanted <= set(found.ids.tolist()):
+            # Full resolution with OpenCV's three windows: small, far markers and whatever the half pass missed.
+            found = _merge(self._detect(self._coarse(gray.shape, 16.0, 23), gray), found)
         if len(found):
-            found = Detection(found.ids, refine_edges(gray, found.corners, self._cells, K, D))
+            found = Detection(found.ids, self._fit_edges(gray, found.corners, K, D))
         return found
+
+    def _fit_edges(self, gray: np.ndarray, corners: np.ndarray, K, D) -> np.ndarray:
+        """The edge fit, and cornerSubPix for each marker it could not fit (counted)."""
+        refined, fitted = refine_edges(gray, corners, self._cells, K, D)
+        if not fitted.all():
+            self.edge_fallbacks += int((~fitted).sum())
+            refined[~fitted] = _subpix(gray, refined[~fitted])
+        return refined
 
     def _coarse(self, shape: tuple[int, int], min_perimeter_px: float, max_window: int) -> cv2.aruco.ArucoDetector:
         key = (shape, min_perimeter_px, max_window)
@@ -180,11 +193,38 @@ class MarkerDetector:
     def _refine(self, gray: np.ndarray, corners: np.ndarray, scale: float, K, D) -> np.ndarray:
         """Full-resolution refinement of corners found in a (possibly shrunk) tracking window."""
         if self.refinement == 'edges':
-            return refine_edges(gray, corners, self._cells, K, D)
+            return self._fit_edges(gray, corners, K, D)
         if self.refinement == 'none':
             return corners
-        half = max(3, int(round(1.5 / scale)))
-        pts = corners.reshape(-1, 1, 2).astype(np.float32)
-        criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01)
-        cv2.cornerSubPix(gray, pts, (half, half), (-1, -1), criteria)
-        return pts.reshape(-1, 4, 2).astype(np.float64)
+        return _subpix(gray, corners, max(3, int(round(1.5 / scale))))
+
+
+def _subpix(gray: np.ndarray, corners: np.ndarray, half: int | None = None) -> np.ndarray:
+    """cornerSubPix on every corner of corners (N, 4, 2); the window's half size defaults to a tenth of the marker's
+    shortest side (at least 3 px), as OpenCV's detector sizes it."""
+    if not len(corners):
+        return corners
+    if half is None:
+        side = np.sqrt(((corners - corners[:, [1, 2, 3, 0]]) ** 2).sum(axis=2)).min()
+        half = max(3, int(round(side / 10)))
+    pts = corners.reshape(-1, 1, 2).astype(np.float32)
+    criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01)
+    cv2.cornerSubPix(gray, pts, (half, half), (-1, -1), criteria)
+    return pts.reshape(-1, 4, 2).astype(np.float64)
+
+
+def _merge(primary: Detection, extra: Detection) -> Detection:
+    """primary's markers, and those of extra that primary does not have (no marker of the same id whose centre lies
+    within half a side of it)."""
+    if not len(extra):
+        return primary
+    keep = []
+    for k, (marker_id, quad) in enumerate(zip(extra.ids, extra.corners)):
+        centre, side = quad.mean(axis=0), np.linalg.norm(quad[1] - quad[0])
+        same = [q for i, q in zip(primary.ids, primary.corners) if i == marker_id]
+        if all(np.linalg.norm(q.mean(axis=0) - centre) > 0.5 * side for q in same):
+            keep.append(k)
+    if not keep:
+        return primary
+    return Detection(np.concatenate([primary.ids, extra.ids[keep]]),
+                     np.concatenate([primary.corners, extra.corners[keep]]))

@@ -1,7 +1,7 @@
 """Corner refinement by fitting the marker's four outer edges, the way AprilTag refines, but in undistorted coordinates.
 
 Along each edge, between its corners, the image is sampled across the edge; the edge point is the centroid of the
-dark-to-light gradient. A line fitted to those points (after undistortion, where edges are straight) meets its
+squared dark-to-light gradient (squared, so the step itself outweighs the halo a JPEG's sharpening puts beside it). A line fitted to those points (after undistortion, where edges are straight) meets its
 neighbours at the corners. Using whole edges instead of a corner's neighbourhood halves and more the error of
 cornerSubPix on slanted or blurred markers, at a fraction of the cost of OpenCV's APRILTAG refinement.
 """
@@ -21,20 +21,21 @@ _PREVIOUS = np.array([3, 0, 1, 2])
 
 
 def refine_edges(gray: np.ndarray, corners: np.ndarray, cells: int, K: np.ndarray | None = None,
-                 D: np.ndarray | None = None, passes: int = 2) -> np.ndarray:
-    """Refined corners (N, 4, 2) of markers whose coarse corners (N, 4, 2) are given; cells = bits + 2 borders.
-
-    A marker whose edges cannot all be fitted (too short, no clear step, or a corner that would move too far) keeps
-    its coarse corners.
+                 D: np.ndarray | None = None, passes: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Refined corners (N, 4, 2) of markers whose coarse corners (N, 4, 2) are given, cells = bits + 2 borders, and
+    which markers were fitted (N,): one whose edges cannot all be fitted in any pass (too short, no clear step, or a
+    corner that would move too far) keeps its coarse corners, and the caller refines it another way.
     """
     out = np.array(corners, dtype=np.float64).reshape(-1, 4, 2)
+    fitted = np.zeros(len(out), bool)
     for k in range(passes):
-        out = _refine(gray, out, cells, K, D, narrow=k > 0)
-    return out
+        out, usable = _refine(gray, out, cells, K, D, narrow=k > 0)
+        fitted |= usable
+    return out, fitted
 
 
-def _refine(gray, quads, cells, K, D, narrow: bool) -> np.ndarray:
-    """One pass over all markers at once: quads (N, 4, 2) -> refined (N, 4, 2)."""
+def _refine(gray, quads, cells, K, D, narrow: bool) -> tuple[np.ndarray, np.ndarray]:
+    """One pass over all markers at once: quads (N, 4, 2) -> refined (N, 4, 2), and which were fitted (N,)."""
     start = quads.reshape(-1, 2)
     edge = quads[:, _NEXT].reshape(-1, 2) - start
     length = np.sqrt((edge ** 2).sum(axis=1))
@@ -50,6 +51,8 @@ def _refine(gray, quads, cells, K, D, narrow: bool) -> np.ndarray:
     samples = cv2.remap(gray, flat[..., 0], flat[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     samples = samples.reshape(grid.shape[:3]).astype(np.float64)                # (E, S, T)
     gradient = np.maximum(samples[:, :, 1:] - samples[:, :, :-1], 0.0)
+    if not narrow:
+        gradient = gradient ** 2  # the wide pass: the step itself, not a JPEG halo beside it
     weight = gradient.sum(axis=2)
     good = (samples[:, :, -1] - samples[:, :, 0] > 20.0) & (weight > 0.0)      # a clear dark-to-light step
     shift = (gradient @ _MIDS[0]) * half[:, None] / np.maximum(weight, 1e-9)
@@ -63,7 +66,7 @@ def _refine(gray, quads, cells, K, D, narrow: bool) -> np.ndarray:
     usable = ((good.sum(axis=1) >= 4) & (length >= 8.0)).reshape(-1, 4).all(axis=1)
     with np.errstate(invalid='ignore'):
         usable &= np.abs(refined - quads).max(axis=(1, 2)) <= limit  # false for NaN (parallel edges) too
-    return np.where(usable[:, None, None], refined, quads)
+    return np.where(usable[:, None, None], refined, quads), usable
 
 
 def _undistort(points, K, D):

@@ -49,11 +49,15 @@ def test_coarse_corners_two_pixels_off_are_pulled_back(views):
     pad, frames = views
     cam, image, truth = frames[0]
     coarse = truth + np.random.default_rng(2).uniform(-2.0, 2.0, truth.shape)
-    refined = refine_edges(image, coarse[None], 7, cam.K, cam.D)[0]
+    refined, fitted = refine_edges(image, coarse[None], 7, cam.K, cam.D)
+    refined = refined[0]
+    assert fitted.all()
     assert np.abs(refined - truth).max() < 0.1
 
 
 def test_a_quad_with_no_edges_keeps_its_corners():
     flat = np.full((100, 100), 128, np.uint8)
     quad = np.array([[[30.0, 30.0], [70.0, 30.0], [70.0, 70.0], [30.0, 70.0]]])
-    np.testing.assert_array_equal(refine_edges(flat, quad, 7), quad)
+    corners, fitted = refine_edges(flat, quad, 7)
+    np.testing.assert_array_equal(corners, quad)
+    assert not fitted.any()
