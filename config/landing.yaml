@@ -93,8 +93,9 @@ landing_controller:
     touchdown_lead: 0.3           # s
     touchdown_sigma: 0.02         # m: and with a fix just now
     centre_timeout: 5.0           # s at the gate without passing it: a retry (and a gate half as wide again)
-    final_descent_rate: 0.45      # m/s from the gate down, on the filter
+    final_descent_rate: 0.6       # m/s from the gate down, on the filter
     vz_response: 0.8              # s: the drone's climb rate follows its command with this time constant
+    response_lag: 0.12            # s: its tilt follows the command this late (odometry is led over it)
     land_height: 0.09             # m: the land command (the skids about 4 cm up)
     approach_speed: 0.9
     switch_speed: 0.3             # m/s at the switch distance: the bottom camera picks the pad up without overshoot

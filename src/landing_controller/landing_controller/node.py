@@ -34,7 +34,7 @@ RANGES = {  # parameter: (low, high); every float and int field of ControllerCon
     'search_wide_altitude': (0.3, 3.0), 'search_wide_yaw_rate': (0.05, 3.0), 'search_brake': (0.0, 10.0),
     'touchdown_radius': (0.005, 0.5), 'touchdown_speed': (0.005, 1.0), 'touchdown_lead': (0.0, 2.0),
     'touchdown_sigma': (0.001, 1.0), 'centre_timeout': (0.5, 60.0), 'final_descent_rate': (0.05, 1.5),
-    'vz_response': (0.05, 5.0), 'land_height': (0.0, 1.0), 'switch_speed': (0.05, 3.0), 'slow_distance': (0.0, 5.0),
+    'vz_response': (0.05, 5.0), 'response_lag': (0.0, 1.0), 'land_height': (0.0, 1.0), 'switch_speed': (0.05, 3.0), 'slow_distance': (0.0, 5.0),
     'view_ahead': (-0.5, 0.5),
     'search_low_altitude': (0.25, 3.0), 'search_mid_altitude': (0.25, 3.0), 'sigma_known': (0.01, 5.0),
     'descend_sigma_max': (0.005, 1.0), 'lost_sigma': (0.01, 5.0), 'lost_hold': (0.0, 30.0),

@@ -38,6 +38,7 @@ velocity, and sends what it decides.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -67,8 +68,9 @@ class ControllerConfig:
     still_time: float = 0.4              # s
     descent_rate: float = 0.5            # m/s at zero error
     cutoff_height: float = 0.34          # m: the touchdown gate, where the bottom camera still has the whole marker
-    final_descent_rate: float = 0.45     # m/s through it and down, holding the position on the filter
+    final_descent_rate: float = 0.6      # m/s through it and down, holding the position on the filter
     vz_response: float = 0.8             # s: time constant of the drone's climb rate (protocol reference: 0.7-1.25)
+    response_lag: float = 0.12           # s: the drone's tilt follows its command (protocol reference: 0.1-0.14)
     land_height: float = 0.09            # m: the land command below (the skids a few centimetres up)
     touchdown_radius: float = 0.02       # m: the land command only when the manoeuvre will end this close
     touchdown_speed: float = 0.03        # m/s: and the drone is slower than this
@@ -124,12 +126,6 @@ class ControllerConfig:
 HOLDING = ('align', 'descend', 'touchdown')  # phases over the pad: guidance keeps its integral between them
 
 
-def _led(estimate: Estimate, t: float) -> Estimate:
-    """The estimate carried forward from its stamp to t on its own velocity (the odometry's age)."""
-    age = max(0.0, t - estimate.t)
-    return Estimate(t, estimate.position + age * estimate.velocity, estimate.velocity, estimate.yaw, estimate.sigma)
-
-
 @dataclass
 class Decision:
     """What to do now: the command, one-shot actions (takeoff, land, camera_front, camera_bottom), the phase."""
@@ -168,6 +164,7 @@ class LandingController:
         self._centring_since: float | None = None
         self._land_sent_at: float | None = None
         self._gate_failures = 0
+        self._asked: deque[tuple[float, np.ndarray]] = deque()  # (t, horizontal acceleration asked for), pad frame
 
     # Requests -----------------------------------------------------------------------------------------------------
 
@@ -196,7 +193,7 @@ class LandingController:
         self._actions = []
         fresh = None
         if estimate is not None and t - estimate.t <= self.c.estimate_timeout:
-            fresh = _led(estimate, t)
+            fresh = self._lead(estimate, t)
         failure = self._failure(drone_state, battery)
         if fresh is not None and np.linalg.norm(fresh.position[:2]) > self.c.geofence and self.phase in (
                 'approach', 'align', 'relocate', 'descend'):
@@ -213,7 +210,35 @@ class LandingController:
         command = getattr(self, '_' + self.phase)(t, fresh, drone_state)
         if command is not HOVER and fresh is None and self.phase in ('approach', 'align', 'relocate', 'descend'):
             command = HOVER  # never fly on an estimate that is stale
+        if command is HOVER or self.phase == 'search':
+            self._remember(t, np.zeros(2))  # hover brakes on the drone's own estimate: nothing to lead with
         return Decision(self.limiter.step(command, dt), self._actions, self.phase, self.reason)
+
+    def _remember(self, t: float, accel: np.ndarray) -> None:
+        if self._asked and self._asked[-1][0] >= t:
+            self._asked.pop()
+        self._asked.append((t, accel))
+        while self._asked and self._asked[0][0] < t - 1.0:
+            self._asked.popleft()
+
+    def _lead(self, estimate: Estimate, t: float) -> Estimate:
+        """The estimate carried forward from its stamp to t: on its velocity and on what guidance has asked for
+        since (taking effect response_lag later), so old odometry does not turn into a lagging, ringing loop."""
+        p, v = estimate.position.copy(), estimate.velocity.copy()
+        s = estimate.t
+        lag = self.c.response_lag
+        starts = [(ta + lag, a) for ta, a in self._asked]
+        while s < t:
+            active = [a for ta, a in starts if ta <= s]
+            a = active[-1] if active else np.zeros(2)
+            following = [ta for ta, _ in starts if ta > s]
+            e = min(t, following[0]) if following else t
+            dt = e - s
+            p[:2] += v[:2] * dt + 0.5 * a * dt * dt
+            p[2] += v[2] * dt
+            v[:2] += a * dt
+            s = e
+        return Estimate(t, p, v, estimate.yaw, estimate.sigma)
 
     def _failure(self, drone_state: str | None, battery: float | None) -> str | None:
         if drone_state in ('emergency', 'disconnected'):
@@ -473,6 +498,7 @@ class LandingController:
             error = error * (limit / norm)
         near = norm < c.integral_zone
         accel = np.array([self.pid[i].step(error[i], est.velocity[i], self._dt, integrate=near) for i in (0, 1)])
+        self._remember(self._last_t or 0.0, accel)
         if climb_rate is None:
             climb_rate = float(np.clip(c.kp_z * (target[2] - est.position[2]), -c.limits.control_vz_max,
                                        c.limits.control_vz_max))

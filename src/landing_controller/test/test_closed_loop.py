@@ -166,7 +166,8 @@ def test_not_centred_at_the_gate_within_its_timeout_is_a_retry():
         controller.step(t, Estimate(t, np.array([0.05, 0.0, 0.33]), np.zeros(3), 0.0, 0.01), 'flying')
         t += 0.04
     assert controller.phase == 'align' and 'not centred at the cut-off height' in controller.reason
-    assert 1.6 + controller.c.centre_timeout < t < 1.6 + controller.c.centre_timeout + 0.5
+    descend_at = next(t for t, phase, _ in controller.history if phase == 'descend')
+    assert controller.c.centre_timeout < t - descend_at < controller.c.centre_timeout + 1.7
 
 
 @pytest.mark.parametrize('bearing', np.linspace(-math.pi, math.pi, 8, endpoint=False))
