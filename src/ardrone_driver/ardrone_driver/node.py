@@ -60,6 +60,17 @@ def camera_info_from_yaml(path: str, frame_id: str, scale: float = 1.0) -> Camer
     return msg
 
 
+def camera_info_for_image(path: str, frame_id: str, width: int, height: int) -> CameraInfo:
+    """The calibration in `path` scaled to an image of width x height; ValueError for another aspect ratio."""
+    with open(path) as f:
+        data = yaml.safe_load(f)
+    scale = width / data['image_width']
+    if abs(height / data['image_height'] - scale) > 1e-3 * scale:
+        raise ValueError(f'{path}: calibration {data["image_width"]}x{data["image_height"]} does not fit an image of '
+                         f'{width}x{height} (another aspect ratio)')
+    return camera_info_from_yaml(path, frame_id, scale)
+
+
 class ArdroneDriver(Node):
     """The driver node; see the module docstring."""
 
@@ -67,14 +78,14 @@ class ArdroneDriver(Node):
         super().__init__('ardrone_driver', **kwargs)
         self.p = p = self._declare_parameters()
         share = get_package_share_directory('ardrone_driver')
-        scale_front = 2.0 if p['video_codec'] == '720p' else 1.0
-        self.infos = {
-            'front': camera_info_from_yaml(p['front_calibration'] or os.path.join(share, 'camera', 'ardrone_front.yaml'),
-                                           p['front_camera_frame'], scale_front),
-            'bottom': camera_info_from_yaml(p['bottom_calibration'] or os.path.join(share, 'camera',
-                                                                                    'ardrone_bottom.yaml'),
-                                            p['bottom_camera_frame']),
+        self.calibrations = {
+            'front': p['front_calibration'] or os.path.join(share, 'camera', 'ardrone_front.yaml'),
+            'bottom': p['bottom_calibration'] or os.path.join(share, 'camera', 'ardrone_bottom.yaml'),
         }
+        scales = {'front': 2.0 if p['video_codec'] == '720p' else 1.0, 'bottom': 1.0}
+        self.infos = {name: camera_info_from_yaml(path, p[f'{name}_camera_frame'], scales[name])
+                      for name, path in self.calibrations.items()}
+        self._sized_infos: dict[tuple[str, int, int], CameraInfo] = {}
         self.switch = CameraSwitch('front', p['switch_settle'])
         self._configs_before_switch = 0
         self.capture_clock = CaptureClock(p['video_min_latency'])
@@ -299,14 +310,28 @@ class ArdroneDriver(Node):
         now_ns = self.get_clock().now().nanoseconds
         received_ns = now_ns - int((time.monotonic() - received) * 1e9)
         stamp = Time(nanoseconds=self.capture_clock.capture_ns(frame.timestamp_ms, received_ns)).to_msg()
-        info = self.infos[camera]
         h, w = frame.image.shape[:2]
+        info = self._info_for(camera, w, h)
         msg = Image(height=h, width=w, encoding='rgb8', is_bigendian=0, step=w * 3, data=frame.image.tobytes())
         msg.header.stamp, msg.header.frame_id = stamp, info.header.frame_id
         info.header.stamp = stamp
         for image_topic, info_topic in (('image', 'info'), (camera + '_image', camera + '_info')):
             self.pub[image_topic].publish(msg)
             self.pub[info_topic].publish(info)
+
+    def _info_for(self, camera: str, width: int, height: int) -> CameraInfo:
+        """The camera_info of an image of this size (the first frames after start come at 360p before the 720p
+        configuration lands); one of another aspect ratio keeps the configured camera_info, with an error once."""
+        key = (camera, width, height)
+        if key not in self._sized_infos:
+            info = self.infos[camera]
+            try:
+                sized = camera_info_for_image(self.calibrations[camera], info.header.frame_id, width, height)
+            except ValueError as exc:
+                self.get_logger().error(f'{exc}; publishing the configured camera_info')
+                sized = info
+            self._sized_infos[key] = info if (sized.width, sized.height) == (info.width, info.height) else sized
+        return self._sized_infos[key]
 
     def publish_state(self) -> None:
         with self.link.lock:

@@ -25,3 +25,15 @@ def test_shipped_calibrations_are_ardrone_autonomys(name, fx, fy, cx, cy):
     info = camera_info_from_yaml(str(CONFIG / 'camera' / f'ardrone_{name}.yaml'), f'ardrone_{name}_optical')
     assert (info.width, info.height) == (640, 360)
     assert [info.k[0], info.k[4], info.k[2], info.k[5]] == pytest.approx([fx, fy, cx, cy], abs=0.005)
+
+
+def test_each_image_gets_the_camera_info_of_its_own_size():
+    """A 720p-configured front camera still sends its first frames at 360p: their camera_info is the 360p one."""
+    from ardrone_driver.node import camera_info_for_image
+    path = str(CONFIG / 'camera' / 'ardrone_front.yaml')
+    for width, height in ((640, 360), (1280, 720)):
+        info = camera_info_for_image(path, 'ardrone_front_optical', width, height)
+        expected = camera_info_from_yaml(path, 'ardrone_front_optical', width / 640)
+        assert (info.width, info.height) == (width, height) and list(info.k) == list(expected.k)
+    with pytest.raises(ValueError, match='640x360 does not fit an image of 640x480'):
+        camera_info_for_image(path, 'ardrone_front_optical', 640, 480)

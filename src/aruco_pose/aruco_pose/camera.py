@@ -37,6 +37,17 @@ class CameraModel:
             raise ValueError(f'camera {name!r}: focal lengths and image size must be positive')
         return cls(name, int(width), int(height), K, np.pad(D, (0, max(0, 5 - D.size)))[:5])
 
+    def for_image(self, width: int, height: int) -> CameraModel:
+        """This calibration for an image of width x height: itself at its own size, scaled at the same aspect ratio
+        (the AR.Drone's 720p stream of a 360p calibration), else ValueError naming both sizes."""
+        if (width, height) == (self.width, self.height):
+            return self
+        factor = width / self.width
+        if abs(height / self.height - factor) > 1e-3 * factor:
+            raise ValueError(f'camera {self.name!r}: calibration {self.width}x{self.height} does not fit an image '
+                             f'of {width}x{height} (another aspect ratio)')
+        return self.scaled(factor)
+
     def scaled(self, factor: float) -> CameraModel:
         """The same lens at another resolution, e.g. factor 2 for the 720p stream of a 360p calibration."""
         K = self.K.copy()

@@ -1,4 +1,9 @@
-"""Command: run the estimator over a folder of images and print one JSON line per image (ids, corners, pose)."""
+"""Command: run the estimator over a folder of images and print one JSON line per image (ids, corners, pose).
+
+Bad input is one line on stderr naming the file and the fault, and exit code 2: a missing folder, a file given as the
+folder, an unknown refinement, a camera file that lacks a key, an unusable pad. An image that cannot be decoded, or
+whose size the calibration cannot be scaled to, gets a JSON line with its error (exit code 1); a null pose says why.
+"""
 from __future__ import annotations
 
 import argparse
@@ -10,6 +15,7 @@ import cv2
 import numpy as np
 
 from .camera import CameraModel
+from .detector import REFINEMENTS
 from .estimator import PadPoseEstimator
 from .frames import BOTTOM_CAMERA_MOUNT, FRONT_CAMERA_MOUNT, quaternion_xyzw, transform
 from .pad import PadError, load_pad
@@ -17,16 +23,21 @@ from .pad import PadError, load_pad
 IMAGE_SUFFIXES = {'.png', '.jpg', '.jpeg', '.bmp', '.tif', '.tiff', '.pgm', '.ppm'}
 
 
-def _camera_model(path: str) -> CameraModel:
-    """A camera_calibration_parsers YAML, or an OpenCV FileStorage file with camera_matrix and distortion_coefficients."""
+def _camera_model(path: str) -> tuple[CameraModel, bool]:
+    """A camera_calibration_parsers YAML, or an OpenCV FileStorage file with camera_matrix and distortion_coefficients;
+    and whether it gives the image size (FileStorage files do not)."""
     if '!!opencv-matrix' not in Path(path).read_text(errors='replace'):
-        return CameraModel.from_yaml(path)
+        try:
+            return CameraModel.from_yaml(path), True
+        except KeyError as exc:
+            raise ValueError(f'{path}: missing key {exc}') from exc
+        except (TypeError, AttributeError) as exc:
+            raise ValueError(f'{path}: not a camera_calibration_parsers file ({exc})') from exc
     fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
     K, D = fs.getNode('camera_matrix').mat(), fs.getNode('distortion_coefficients').mat()
     if K is None or K.shape != (3, 3):
         raise ValueError(f'{path}: no 3x3 camera_matrix')
-    # This format carries no image size; the estimator does not need one (only the node checks it).
-    return CameraModel.from_fields(Path(path).stem, 1, 1, K.reshape(-1), np.zeros(5) if D is None else D)
+    return CameraModel.from_fields(Path(path).stem, 1, 1, K.reshape(-1), np.zeros(5) if D is None else D), False
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -34,32 +45,42 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('folder', help='folder of images (png, jpg, ...)')
     parser.add_argument('--camera', required=True, help='camera calibration YAML')
     parser.add_argument('--pad', required=True, help='landing pad YAML')
-    parser.add_argument('--refinement', default='edges',
-                        help='corner refinement: edges, none, subpix, contour, apriltag')
+    parser.add_argument('--refinement', default='edges', choices=list(REFINEMENTS), help='corner refinement')
     parser.add_argument('--mount', choices=['bottom', 'front', 'none'], default='none',
                         help='report base_link of the AR.Drone for this camera; none = the camera itself')
     args = parser.parse_args(argv)
+    folder = Path(args.folder)
     try:
+        if not folder.exists():
+            raise ValueError(f'{folder}: no such folder')
+        if not folder.is_dir():
+            raise ValueError(f'{folder}: a file, not a folder of images')
         pad = load_pad(args.pad)
-        camera = _camera_model(args.camera)
-    except (PadError, OSError, ValueError, KeyError, cv2.error) as exc:
+        camera, sized = _camera_model(args.camera)
+    except (PadError, OSError, ValueError, cv2.error) as exc:
         print(f'detect_folder: {exc}', file=sys.stderr)
         return 2
     mount = _mount(args.mount)
     estimator = PadPoseEstimator(pad, args.refinement, tracking=False)
-    images = sorted(p for p in Path(args.folder).iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+    images = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
     if not images:
-        print(f'detect_folder: no images in {args.folder}', file=sys.stderr)
+        print(f'detect_folder: {folder}: no images ({", ".join(sorted(IMAGE_SUFFIXES))})', file=sys.stderr)
         return 2
     failures = 0
     for path in images:
         gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-        if gray is None:
+        try:
+            if gray is None:
+                raise ValueError('cannot decode image')
+            lens = camera.for_image(gray.shape[1], gray.shape[0]) if sized else camera
+        except ValueError as exc:
             failures += 1
-            print(json.dumps({'image': path.name, 'error': 'cannot decode image'}))
+            print(json.dumps({'image': path.name, 'error': str(exc)}))
             continue
-        result = estimator.process(gray, camera, mount)
-        print(json.dumps(_record(path.name, result)))
+        record = _record(path.name, estimator.process(gray, lens, mount))
+        if lens is not camera:
+            record['calibration_scaled'] = round(lens.width / camera.width, 6)
+        print(json.dumps(record))
     return 1 if failures else 0
 
 
@@ -71,7 +92,10 @@ def _mount(name: str) -> np.ndarray:
 def _record(name: str, result) -> dict:
     record = {'image': name, 'ids': result.detection.ids.tolist(),
               'corners': np.round(result.detection.corners, 3).tolist(), 'pose': None}
-    if result.pose is not None:
+    if result.pose is None:
+        record['no_pose'] = ('no marker of the pad in view' if not len(result.detection) else
+                             'markers found, but no pose fits their corners')
+    else:
         record['pose'] = {
             'position': np.round(result.pose.position, 5).tolist(),
             'orientation_xyzw': np.round(quaternion_xyzw(result.pose.rotation), 6).tolist(),

@@ -55,7 +55,7 @@ class ArucoPoseNode(Node):
         }
         self.cameras: dict[str, CameraModel] = {}
         self.imu: deque[tuple[int, tuple]] = deque(maxlen=400)
-        self.counters = {'images': 0, 'dropped': 0, 'no_camera_info': 0, 'detected': 0, 'poses': 0}
+        self.counters = {'images': 0, 'dropped': 0, 'rescaled': 0, 'no_camera_info': 0, 'detected': 0, 'poses': 0}
         self._warned: set[str] = set()
         self._active_frame = None
         self.pose_pub = self.create_publisher(PoseStamped, 'aruco_pose/pose', 10)
@@ -150,10 +150,17 @@ class ArucoPoseNode(Node):
             self._warn_once(key, f'image dropped ({self.counters["dropped"]} so far): {exc}')
             return
         if (camera.width, camera.height) != gray.shape[::-1]:
-            self.counters['dropped'] += 1
-            self._warn_once('size:' + frame, f'image {gray.shape[1]}x{gray.shape[0]} does not match camera_info '
-                                             f'{camera.width}x{camera.height}; dropped')
-            return
+            try:
+                sized = camera.for_image(gray.shape[1], gray.shape[0])
+            except ValueError as exc:
+                self.counters['dropped'] += 1
+                self._warn_once(f'size:{frame}:{gray.shape}', f'image dropped: {exc}')
+                return
+            self.counters['rescaled'] += 1
+            self._warn_once(f'scaled:{frame}:{gray.shape}', f'image {gray.shape[1]}x{gray.shape[0]} with camera_info '
+                                                            f'{camera.width}x{camera.height}: calibration scaled by '
+                                                            f'{sized.width / camera.width:g}')
+            camera = sized
         if frame != self._active_frame:
             self.estimator.reset()
             self._active_frame = frame

@@ -136,6 +136,28 @@ def test_bad_images_are_dropped_and_counted_and_the_node_keeps_running(graph, co
     assert node.counters['poses'] == 0 and node.counters['dropped'] == 5
 
 
+def test_an_image_at_another_resolution_than_its_camera_info_is_scaled_to_it(graph, config_dir):
+    """The driver's first front frames come at 640x360 while camera_info already says 1280x720."""
+    node, peer = graph
+    cam = camera(config_dir, 'bottom')
+    pad = load_pad(config_dir / 'pads' / 'paper_130mm.yaml')
+    image, T_pad_base, _ = drone_frame(PadRenderer(cam, pad, supersample=3), (0.05, -0.04, 0.8), (0.0, 0.0, 0.2),
+                                       'bottom')
+    poses = []
+    peer.create_subscription(PoseStamped, 'aruco_pose/pose', poses.append, 10)
+    images = peer.create_publisher(Image, 'ardrone/image_raw', qos_profile_sensor_data)
+    infos = peer.create_publisher(CameraInfo, 'ardrone/camera_info', qos_profile_sensor_data)
+    assert _wait(lambda: images.get_subscription_count() and infos.get_subscription_count())
+    for _ in range(3):
+        infos.publish(_camera_info(cam.scaled(2.0), 'ardrone_bottom_optical'))
+        time.sleep(0.05)
+    images.publish(_image(image, 'ardrone_bottom_optical', rclpy.time.Time(seconds=7).to_msg()))
+    assert _wait(lambda: poses), node.counters
+    assert node.counters['rescaled'] == 1 and node.counters['dropped'] == 0
+    got = poses[0].pose.position
+    np.testing.assert_allclose([got.x, got.y, got.z], T_pad_base[:3, 3], atol=0.01)
+
+
 @pytest.mark.parametrize('overrides, name', [
     ([Parameter('pad_file', value='/nonexistent/pad.yaml')], 'pad_file'),
     ([Parameter('corner_refinement', value='magic')], 'corner_refinement'),
