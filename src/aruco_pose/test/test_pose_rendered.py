@@ -1,10 +1,13 @@
 """Pose against the exact truth of rendered frames: lone and multi-size pads, with and without the IMU's attitude."""
+import cv2
 import numpy as np
 import pytest
-from ardrone_sim.render import PadRenderer
+from ardrone_sim.render import PadRenderer, marker_corners
 from render_helpers import MOUNTS, camera, drone_frame
+from scipy.spatial.transform import Rotation
 
 from aruco_pose.estimator import PadPoseEstimator, up_in_camera
+from aruco_pose.frames import quaternion_xyzw, transform
 from aruco_pose.pad import load_pad
 from aruco_pose.pose import level_pose, undistort
 
@@ -116,3 +119,29 @@ def test_undistort_inverts_projection(config_dir):
     pts = np.array([[0.5, 0.3, 1.0], [-0.6, -0.2, 1.0], [0.0, 0.0, 1.0]])
     pixels, _ = cv2.projectPoints(pts, np.zeros(3), np.zeros(3), cam.K, cam.D)
     np.testing.assert_allclose(undistort(pixels.reshape(-1, 2), cam.K, cam.D), pts[:, :2], atol=1e-7)
+
+
+def test_bottom_camera_with_the_imu_p95_within_1_percent_of_range_and_no_flip(bottom):
+    """Frames at 0.3-2.5 m, tilted up to 7 degrees, any heading, the marker anywhere in the (distorted) view, the
+    IMU's attitude with 0.2 degrees of noise: the landing's own conditions."""
+    cam, pad, _ = bottom
+    renderer = PadRenderer(cam, pad, supersample=2)
+    rng = np.random.default_rng(5)
+    errors, rotations = [], []
+    while len(errors) < 100:
+        h, tilt, heading = rng.uniform(0.3, 2.5), np.radians(7.0) * rng.uniform(0, 1), rng.uniform(0, 2 * np.pi)
+        position = (*(rng.uniform(-0.12, 0.12, 2) * h), h)
+        rpy = (tilt * np.cos(heading), tilt * np.sin(heading), rng.uniform(-np.pi, np.pi))
+        T_pad_camera = transform(position, rpy) @ MOUNTS['bottom']
+        corners = (np.linalg.inv(T_pad_camera) @ np.column_stack([marker_corners(pad.markers[0]), np.ones(4)]).T)[:3]
+        pixels = cv2.projectPoints(corners.T, np.zeros(3), np.zeros(3), cam.K, cam.D)[0].reshape(-1, 2)
+        if pixels.min() < 3 or pixels[:, 0].max() > cam.width - 4 or pixels[:, 1].max() > cam.height - 4:
+            continue  # the whole marker in view
+        image, T_pad_base, _ = drone_frame(renderer, position, rpy, 'bottom', rng=rng, noise=2.0, blur=0.5)
+        attitude = Rotation.from_rotvec(rng.normal(0.0, np.radians(0.2), 3)).as_matrix() @ T_pad_base[:3, :3]
+        result = PadPoseEstimator(pad, tracking=False).process(image, cam, MOUNTS['bottom'],
+                                                               quaternion_xyzw(attitude))
+        assert result.pose is not None
+        errors.append(np.linalg.norm(result.pose.position - T_pad_base[:3, 3]) / np.linalg.norm(T_pad_camera[:3, 3]))
+        rotations.append(np.degrees(Rotation.from_matrix(result.pose.rotation @ T_pad_base[:3, :3].T).magnitude()))
+    assert np.percentile(errors, 95) < 0.01 and max(rotations) < 10.0

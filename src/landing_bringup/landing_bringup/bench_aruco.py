@@ -6,6 +6,10 @@ camera) and camera position error (what landing uses) as % of range, rotation er
 above 10 degrees), and ms per frame on one core, full frame and tracking (all frames, and the frames found in the
 tracking window alone). The baseline is cv2.aruco.ArucoDetector with
 default parameters plus solvePnP(IPPE_SQUARE); the paper ran at 24 Hz.
+
+Then the real photos of test/fixtures/aruco: per photo, the markers a plain ArucoDetector (SUBPIX,
+minDistanceToBorder 0) finds, how many of them aruco_pose reports (recall), and, on the outdoor AprilTag photos, the
+corner error of both against the AprilTag library's own corners.
 """
 from __future__ import annotations
 
@@ -22,6 +26,8 @@ import numpy as np
 from ardrone_sim.geometry import look_at
 from ardrone_sim.render import PadRenderer
 from aruco_pose.camera import CameraModel
+from aruco_pose.compare import corner_errors, missing, opencv_markers, read_apriltag_corners
+from aruco_pose.detector import MarkerDetector
 from aruco_pose.estimator import PadPoseEstimator
 from aruco_pose.frames import invert
 from aruco_pose.pad import Pad, PadMarker
@@ -200,6 +206,52 @@ def print_table(results: dict) -> None:
               f'{"":>7} {"":>6} {1000 / PAPER_HZ:8.3f} {PAPER_HZ:7.0f}')
 
 
+def photo_rows(folder: Path) -> list[dict]:
+    """Recall against a plain ArucoDetector and corner error against AprilTag's corners, per real photo."""
+    photos = [(folder / 'singlemarkersoriginal.jpg', 'DICT_6X6_250')]
+    photos += [(path, 'DICT_APRILTAG_36h11') for path in sorted((folder / 'apriltag').glob('*.jpg'))]
+    rows = []
+    for path, dictionary in photos:
+        gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        reference = opencv_markers(gray, dictionary)
+        ours = MarkerDetector(dictionary, 'edges', tracking=False).detect(gray)
+        row = {'photo': path.name, 'dictionary': dictionary, 'opencv': len(reference), 'aruco_pose': len(ours),
+               'recall': 1.0 - len(missing(reference, ours)) / max(len(reference), 1)}
+        truth = path.with_suffix('.txt')
+        if truth.exists():
+            for name, quads in (('aruco_pose', ours.corners), ('opencv', reference.corners)):
+                errors = corner_errors(read_apriltag_corners(truth), quads, gray.shape)
+                row[name + '_corners'] = {'matched': errors['matched'], 'references': errors['references'],
+                                          'median_px': float(np.median(errors['all'])),
+                                          'p95_px': float(np.percentile(errors['all'], 95)),
+                                          'max_clear_px': float(errors['clear'].max())}
+        rows.append(row)
+    return rows
+
+
+def print_photos(rows: list[dict]) -> None:
+    print(f'\n{"real photo":32} {"OpenCV":>6} {"ours":>5} {"recall":>7}   corners vs AprilTag: '
+          f'ours median / p95 / max*   OpenCV SUBPIX median / p95 / max*')
+    for r in rows:
+        line = f'{r["photo"]:32} {r["opencv"]:6d} {r["aruco_pose"]:5d} {100 * r["recall"]:6.1f}%'
+        if 'aruco_pose_corners' in r:
+            a, o = r['aruco_pose_corners'], r['opencv_corners']
+            line += (f'   {a["median_px"]:.2f} / {a["p95_px"]:.2f} / {a["max_clear_px"]:.2f} px '
+                     f'({a["matched"]}/{a["references"]})   {o["median_px"]:.2f} / {o["p95_px"]:.2f} / '
+                     f'{o["max_clear_px"]:.2f} px ({o["matched"]}/{o["references"]})')
+        print(line)
+    print('* max over markers at least a side away from the image edge; corners AprilTag clamped to whole pixels are '
+          'left out')
+
+
+def _fixture_photos() -> Path:
+    """The workspace's real photos (test/fixtures/aruco), found above this file."""
+    for parent in Path(__file__).resolve().parents:
+        if (parent / 'test' / 'fixtures' / 'aruco').is_dir():
+            return parent / 'test' / 'fixtures' / 'aruco'
+    raise FileNotFoundError('test/fixtures/aruco not found; pass --photos')
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--sequences', type=int, default=24, help='sequences per resolution')
@@ -209,6 +261,7 @@ def main(argv=None) -> int:
     parser.add_argument('--camera', default=None, help='bottom camera calibration (default: the installed one)')
     parser.add_argument('--out', default='runs/bench_aruco.json', help='JSON output')
     parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--photos', default=None, help='folder of the real photos (default: test/fixtures/aruco)')
     args = parser.parse_args(argv)
     unknown = set(args.methods.split(',')) - set(METHODS)
     if unknown:
@@ -228,9 +281,11 @@ def main(argv=None) -> int:
             r['name'] = METHODS[key](samples[0].pad).name
             results[resolution][key] = r
     print_table(results)
+    photos = photo_rows(Path(args.photos) if args.photos else _fixture_photos())
+    print_photos(photos)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({'results': results, 'arguments': vars(args), 'paper_hz': PAPER_HZ,
+    out.write_text(json.dumps({'results': results, 'photos': photos, 'arguments': vars(args), 'paper_hz': PAPER_HZ,
                                'opencv': cv2.__version__, 'machine': platform.processor() or platform.machine()},
                               indent=1))
     print(f'\nwritten {out}')
