@@ -64,7 +64,8 @@ class ArucoPoseNode(Node):
         self.create_subscription(CameraInfo, 'ardrone/camera_info', self.on_camera_info, qos_profile_sensor_data)
         self.create_subscription(Image, 'ardrone/image_raw', self.on_image, qos_profile_sensor_data)
         self.create_subscription(Imu, 'ardrone/imu', self.on_imu, qos_profile_sensor_data)
-        self.create_timer(5.0, lambda: self.get_logger().info(f'counters: {self.counters}'))
+        self.create_timer(5.0, lambda: self.get_logger().info(
+            f'counters: {self.counters}, edge fits replaced by cornerSubPix: {self.estimator.detector.edge_fallbacks}'))
         self.get_logger().info(f'pad {p["pad_file"]}: {pad.dictionary}, markers {[m.id for m in pad.markers]}')
 
     def _declare_parameters(self) -> dict:
