@@ -104,18 +104,24 @@ landing_controller:
     ki: 6.0
     kd: 4.0
     integral_limit: 0.8
+    transit_kp: 1.4               # the gains away from the pad: soft, so the drone never pitches hard enough to
+    transit_ki: 0.15              #   lose or blur the marker in the front camera
+    transit_kd: 1.7
     integral_zone: 0.3            # m: integrate only this close to the target (no windup in transit)
     max_accel: 1.5
     kp_z: 1.2
     kp_yaw: 1.5
     align_yaw: true
     search_look_time: 1.0         # s: first a look ahead with the front camera
-    search_wide_altitude: 2.5     # m: then a turn up here with the bottom camera (covers about 1 m round)
+    search_wide_altitude: 2.8     # m: then a turn up here with the bottom camera (covers about 1.2 m round)
     search_wide_yaw_rate: 1.0     # rad/s
     search_brake: 1.5             # 1/s: braking on the flow velocity while searching
-    search_yaw_rate: 0.6          # rad/s: then turns with the front camera
+    search_kp_z: 0.6              # 1/s: height gain while searching (no overshoot on the way down)
+    search_yaw_rate: 1.0          # rad/s: then turns with the front camera; every turn in steps:
+    search_step_time: 0.6         # s of turning (34 degrees)
+    search_pause_time: 0.5        # s of looking still (a turning camera blurs the marker)
     search_climb_time: 2.5
-    search_low_altitude: 0.45     # m: first front-camera height (near pads)
+    search_low_altitude: 0.35     # m: first front-camera height (pads from 1.2 m)
     search_mid_altitude: 1.0      # m: second (far pads)
     sigma_known: 0.15
     descend_sigma_max: 0.04

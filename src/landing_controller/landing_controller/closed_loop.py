@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from ardrone_sim.motion import Dynamics, MotionModel
+from scipy.spatial.transform import Rotation
 from ardrone_sim.room import Air, FlowError, Gusts
 
 from .phases import ControllerConfig, Estimate, LandingController
@@ -102,10 +103,10 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
         t = k * dt
         s = model.state
         if k % steps_per_control == 0:
-            yaw = -s.psi
-            c, sn = math.cos(yaw), math.sin(yaw)
+            # The pad in the body frame, tilt included: pitching up to brake turns the front camera's view up.
+            R = Rotation.from_euler('xyz', (s.phi, -s.theta, -s.psi)).as_matrix()
             rel = -s.position
-            rel_body = np.array([c * rel[0] + sn * rel[1], -sn * rel[0] + c * rel[1], rel[2]])
+            rel_body = R.T @ rel
             occluded = any(a <= t < b for a, b in scenario.occlusions)
             visible = not occluded and (front_sees(rel_body - (0.21, 0, 0)) if camera == 'front'
                                         else bottom_sees(rel_body))

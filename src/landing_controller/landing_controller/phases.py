@@ -84,18 +84,25 @@ class ControllerConfig:
     ki: float = 6.0                      # m/s^2 per m s: the steady wind is trimmed out within a second or two
     kd: float = 4.0                      # m/s^2 per m/s, on the measured velocity (damping about 0.7)
     integral_limit: float = 0.8          # m/s^2 of the integral's contribution
+    transit_kp: float = 1.4              # the gains away from the pad (approach, relocation, the blind stretch)
+    transit_ki: float = 0.15
+    transit_kd: float = 1.7
     integral_zone: float = 0.3           # m: the integral trims the hover near its target, not the transit to it
     max_accel: float = 1.5               # m/s^2
     kp_z: float = 1.2
     kp_yaw: float = 1.5
     align_yaw: bool = True
-    search_yaw_rate: float = 0.6         # rad/s, turning with the front camera
+    search_yaw_rate: float = 1.0         # rad/s, turning with the front camera, in steps:
+    search_step_time: float = 0.6        # s of turning (34 degrees at 1 rad/s, well inside the 58 degree view)
+    search_pause_time: float = 0.5       # s of looking still after each step (12 ms of exposure blur a turn)
     search_look_time: float = 1.0        # s of looking ahead with the front camera before anything else
-    search_wide_altitude: float = 2.5    # m: then the bottom camera from here (footprint about 1 m round)
-    search_wide_yaw_rate: float = 1.0    # rad/s, turning there
+    search_wide_altitude: float = 2.8    # m: then the bottom camera from here (footprint about 1.2 m round)
+    search_wide_yaw_rate: float = 1.0    # rad/s, turning there in the same steps
     search_brake: float = 1.5            # 1/s: braking on the flow velocity while searching
     search_climb_time: float = 2.5       # s to reach the next search height
-    search_low_altitude: float = 0.45    # m: the first search height (the front camera sees pads from 1.3 m)
+    search_low_altitude: float = 0.35    # m: the first front-camera height (it sees pads from 1.2 m, where the
+                                         # wide look down stops)
+    search_kp_z: float = 0.6             # 1/s: height gain while searching (no overshoot on the way down from high)
     search_mid_altitude: float = 1.0     # m: the second (it sees pads 2.8-4.5 m away, under 21.5 deg and tall enough)
     sigma_known: float = 0.15            # m: the pad is known when the position sigma is below this
     descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate
@@ -141,8 +148,10 @@ class LandingController:
 
     def __init__(self, config: ControllerConfig = ControllerConfig()):
         self.c = c = config
-        gains = PidGains(c.kp, c.ki, c.kd, c.integral_limit, c.max_accel)
-        self.pid = [Pid(gains), Pid(gains)]
+        stiff = PidGains(c.kp, c.ki, c.kd, c.integral_limit, c.max_accel)
+        soft = PidGains(c.transit_kp, c.transit_ki, c.transit_kd, c.integral_limit, c.max_accel)
+        self.pid = [Pid(stiff), Pid(stiff)]  # over the pad
+        self.transit_pid = [Pid(soft), Pid(soft)]  # everywhere else
 
         self.limiter = RateLimiter(c.command_rate_limit)
         self.phase = 'idle'
@@ -264,7 +273,7 @@ class LandingController:
         self._still_since = self._lost_since = self._unseen_since = self._centring_since = None
         self._land_sent_at: float | None = None
         if not keep_integral:
-            for pid in self.pid:
+            for pid in self.pid + self.transit_pid:
                 pid.reset()
 
     def _timed_out(self, t: float, limit: float) -> bool:
@@ -303,8 +312,8 @@ class LandingController:
             self._camera = camera
             self._actions.append('camera_' + camera)
         climb = 0.0
-        if self._altitude is not None:
-            climb = float(np.clip(self.c.kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
+        if self._altitude is not None:  # gently: a climb rate that lags its command by a second overshoots
+            climb = float(np.clip(self.c.search_kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
                                   self.c.limits.control_vz_max))
         # Brake on the drone's own flow velocity (body frame): a turning drone is not in hover mode, so nothing else
         # holds it against the wind.
@@ -319,13 +328,25 @@ class LandingController:
         if elapsed < c.search_look_time:
             return 'front', self._altitude or c.search_low_altitude, 0.0
         elapsed -= c.search_look_time
-        wide = c.search_climb_time + 2 * math.pi / c.search_wide_yaw_rate
+        wide = c.search_climb_time + self._turn_time(c.search_wide_yaw_rate)
         if elapsed < wide:
-            return 'bottom', c.search_wide_altitude, c.search_wide_yaw_rate
-        stage = c.search_climb_time + 2 * math.pi / c.search_yaw_rate
+            return 'bottom', c.search_wide_altitude, self._stepped(elapsed - c.search_climb_time,
+                                                                   c.search_wide_yaw_rate)
+        stage = c.search_climb_time + self._turn_time(c.search_yaw_rate)
         k, into = divmod(elapsed - wide, stage)
         height = (c.search_low_altitude, c.search_mid_altitude)[int(k) % 2]
-        return 'front', height, (0.0 if into < c.search_climb_time else c.search_yaw_rate)
+        return 'front', height, self._stepped(into - c.search_climb_time, c.search_yaw_rate)
+
+    def _turn_time(self, rate: float) -> float:
+        """Seconds of a full turn in steps at rate, with a pause after each."""
+        steps = math.ceil(2 * math.pi / (rate * self.c.search_step_time))
+        return steps * (self.c.search_step_time + self.c.search_pause_time)
+
+    def _stepped(self, into: float, rate: float) -> float:
+        """The yaw rate `into` s into a stepped turn: turning, then still, so the camera takes sharp frames."""
+        if into < 0.0:
+            return 0.0
+        return rate if into % (self.c.search_step_time + self.c.search_pause_time) < self.c.search_step_time else 0.0
 
     def _approach(self, t, est, drone_state):
         if self._timed_out(t, self.c.approach_timeout) or est is None:
@@ -493,11 +514,15 @@ class LandingController:
         c = self.c
         error = target[:2] - est.position[:2]
         norm = float(np.linalg.norm(error))
-        limit = (c.approach_speed if speed is None else speed) * c.kd / max(c.kp, 1e-9)  # asks for that speed
+        near = norm < c.integral_zone
+        # Stiff over the pad, to hold it against the wind; soft in transit, so the drone does not pitch hard
+        # enough to lose the marker from the front camera or to blur it.
+        pids = self.pid if self.phase in HOLDING and near else self.transit_pid
+        kp, kd = pids[0].g.kp, pids[0].g.kd
+        limit = (c.approach_speed if speed is None else speed) * kd / max(kp, 1e-9)  # asks for that speed
         if norm > limit:
             error = error * (limit / norm)
-        near = norm < c.integral_zone
-        accel = np.array([self.pid[i].step(error[i], est.velocity[i], self._dt, integrate=near) for i in (0, 1)])
+        accel = np.array([pids[i].step(error[i], est.velocity[i], self._dt, integrate=near) for i in (0, 1)])
         self._remember(self._last_t or 0.0, accel)
         if climb_rate is None:
             climb_rate = float(np.clip(c.kp_z * (target[2] - est.position[2]), -c.limits.control_vz_max,
