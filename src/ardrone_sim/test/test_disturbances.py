@@ -10,7 +10,7 @@ from ardrone_driver.at_commands import CommandSequencer
 from ardrone_sim.disturbances import Disturbances, Dropout, Gust, Occlusion
 from ardrone_sim.emulator import DroneEmulator, EmulatorConfig
 from ardrone_sim.motion import MotionModel
-from ardrone_sim.scenario import ScenarioError, load_scenario
+from ardrone_sim.scenario import load_scenario
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'sim'
 
@@ -31,11 +31,8 @@ def test_the_shipped_scenarios_load_with_their_disturbances():
     ('navdata_dropout: []', "unknown key 'navdata_dropout'"),
     ('video_fps: fast', 'video_fps must be a float'),
 ])
-def test_bad_disturbances_are_named(tmp_path, text, named):
-    path = tmp_path / 'bad.yaml'
-    path.write_text(text + '\n')
-    with pytest.raises(ScenarioError, match=named.replace('[', r'\[').replace(']', r'\]')):
-        load_scenario(path)
+def test_bad_disturbances_are_named(refused, text, named):
+    refused(text, named)
 
 
 def test_windows_and_their_sum():

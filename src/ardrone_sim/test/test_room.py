@@ -7,7 +7,7 @@ import pytest
 
 from ardrone_sim.motion import Dynamics, MotionModel
 from ardrone_sim.room import Air, Banded, FlowError, GaussMarkov, Gusts
-from ardrone_sim.scenario import ScenarioError, load_scenario
+from ardrone_sim.scenario import load_scenario
 from ardrone_sim.scene import motion_blur
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'sim'
@@ -43,11 +43,8 @@ def test_the_families_load_and_indoor_is_rougher_than_calm_and_gusty_than_indoor
     ('ground_effect_height: -0.2', 'ground_effect_height must be >= 0'),
     ('gust: 0.1', "unknown key 'gust'"),
 ])
-def test_every_room_key_is_checked_by_name(tmp_path, text, named):
-    path = tmp_path / 'bad.yaml'
-    path.write_text(text + '\n')
-    with pytest.raises(ScenarioError, match=named.replace('[', r'\[').replace('(', r'\(').replace(')', r'\)')):
-        load_scenario(path)
+def test_every_room_key_is_checked_by_name(refused, text, named):
+    refused(text, named)
 
 
 def test_gauss_markov_has_its_sigma_and_correlation_time():
