@@ -51,7 +51,7 @@ ardrone_driver:
 landing_ekf:
   ros__parameters:
     rate: 50.0                    # Hz, landing/odom
-    history: 0.5                  # s of measurements kept for late fusion (vision is 75-200 ms late)
+    history: 1.5                  # s of measurements kept for late fusion (vision is 75-200 ms late, more on a busy machine)
     accel_noise: 0.8              # m/s^2/sqrt(Hz), prediction with the IMU's specific force
     accel_noise_without_imu: 3.0  # m/s^2/sqrt(Hz), constant velocity when there is no accelerometer
     offset_noise: 0.01            # rad/sqrt(s), random walk of pad yaw minus IMU yaw

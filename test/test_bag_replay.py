@@ -57,7 +57,8 @@ def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(
     assert offline['outcome'] == 'landed'
     assert offline['landing_error_m'] == pytest.approx(live['landing_error_m'], abs=0.01)
     assert offline['time_s'] == pytest.approx(live['time_s'], abs=0.5)
-    assert offline['detection_rate'] > 0.3 and offline['vision_error_m']['horizontal']['median'] < 0.03
+    # How many frames aruco_pose had time for depends on the machine's load; that it found the pad, and how well, does not.
+    assert offline['detections'] >= 20 and offline['vision_error_m']['horizontal']['median'] < 0.03
     assert 75 <= offline['latency_ms']['vision']['median'] < 400  # the drone's 75-200 ms video latency and more
     assert (next(tmp_path.glob('evaluate-*')) / 'xyz.png').exists()
 

@@ -13,7 +13,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import CameraInfo, Image, Imu
 
@@ -62,8 +62,12 @@ class ArucoPoseNode(Node):
         self.cov_pub = self.create_publisher(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', 10)
         self.debug_pub = self.create_publisher(Image, 'aruco_pose/debug_image', 1)
         self.create_subscription(CameraInfo, 'ardrone/camera_info', self.on_camera_info, qos_profile_sensor_data)
-        self.create_subscription(Image, 'ardrone/image_raw', self.on_image, qos_profile_sensor_data)
-        self.create_subscription(Imu, 'ardrone/imu', self.on_imu, qos_profile_sensor_data)
+        # Only the newest image: on a busy machine a queue of them would hand the filter fixes ever further behind.
+        latest = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.create_subscription(Image, 'ardrone/image_raw', self.on_image, latest)
+        # A second of IMU samples deep: they wait while an image is being analysed instead of being lost.
+        imu = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.create_subscription(Imu, 'ardrone/imu', self.on_imu, imu)
         self.create_timer(5.0, lambda: self.get_logger().info(
             f'counters: {self.counters}, edge fits replaced by cornerSubPix: {self.estimator.detector.edge_fallbacks}'))
         self.get_logger().info(f'pad {p["pad_file"]}: {pad.dictionary}, markers {[m.id for m in pad.markers]}')

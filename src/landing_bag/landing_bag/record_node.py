@@ -12,12 +12,14 @@ import argparse
 import re
 import signal
 import sys
+import time
 
 import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from .bagfile import STORAGES, BagError, BagWriter, qualified
 from .messages import message_class
@@ -33,7 +35,7 @@ class Recorder(Node):
         self.exclude = [re.compile(e) for e in exclude]
         self.subscriptions_by_topic: dict = {}
         # Wall time: under use_sim_time a node timer waits for /clock, and the player waits for this recorder.
-        self.create_timer(0.2, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.discovery = self.create_timer(0.2, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.discover()
 
     def discover(self) -> None:
@@ -83,6 +85,21 @@ def _interrupt(*_) -> None:
     raise KeyboardInterrupt
 
 
+def _drain(executor: SingleThreadedExecutor, node: Recorder, quiet: float = 0.1, limit: float = 3.0) -> None:
+    """Write what DDS still holds for the recorder when it is stopped: the graph's last messages (the landing's
+    final phase), which a busy machine hands over late. Until nothing comes for `quiet` s, at most `limit` s."""
+    node.destroy_timer(node.discovery)
+    end = time.monotonic() + limit
+    while time.monotonic() < end:
+        before = sum(node.writer.counts.values())
+        try:
+            executor.spin_once(timeout_sec=quiet)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            return
+        if sum(node.writer.counts.values()) == before:
+            return
+
+
 def main(argv=None) -> int:
     argv = sys.argv if argv is None else argv
     args = parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
@@ -91,20 +108,25 @@ def main(argv=None) -> int:
     except BagError as exc:
         print(f'record: {exc}', file=sys.stderr)
         return 2
-    rclpy.init(args=argv)
-    signal.signal(signal.SIGTERM, _interrupt)
-    signal.signal(signal.SIGHUP, _interrupt)
+    # Our own signal handling: rclpy's would shut the context down before the last messages are taken.
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _interrupt)
     node = Recorder(writer, args.topics, args.exclude)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             signal.signal(sig, signal.SIG_IGN)  # a second Ctrl-C must not cut the metadata short
+        _drain(executor, node)
         writer.close()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(writer.counts.items()))
         print(f'record: closed {args.output}: {sum(writer.counts.values())} messages ({counts})', flush=True)
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return 0

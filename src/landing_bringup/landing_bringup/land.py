@@ -101,11 +101,20 @@ class Monitor:
         self.series['vision'].append((self.now() - age, p.x, p.y, p.z))
 
     def _odometry(self, key: str, msg: Odometry) -> None:
-        """Position, then yaw, body velocity (x, y) and the position sigma (x), for the report."""
+        """Position, then yaw, body velocity (x, y) and the position sigma (x), for the report; at the message's
+        stamp (as evaluate has it), not its arrival, which a busy machine delays."""
         p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
         yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
         sigma = math.sqrt(max(msg.pose.covariance[0], 0.0)) if math.isfinite(msg.pose.covariance[0]) else None
-        self.series[key].append((self.now(), p.x, p.y, p.z, yaw, v.x, v.y, sigma))
+        age = (self.node.get_clock().now() - Time.from_msg(msg.header.stamp)).nanoseconds * 1e-9
+        self.series[key].append((self.now() - age, p.x, p.y, p.z, yaw, v.x, v.y, sigma))
+
+    def wait_for_truth(self, after: float, seconds: float = 3.0) -> None:
+        """Spin until the simulator's truth is in up to `after` (so the landing error is where the drone was then,
+        not where a late message last put it), at most `seconds`; at once without a simulator."""
+        end = time.monotonic() + seconds
+        while self.series['truth'] and self.series['truth'][-1][0] < after and time.monotonic() < end:
+            self.spin(0.05)
 
     @property
     def phase(self):
@@ -223,6 +232,7 @@ def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: list, real
         if interrupted:
             return 130, 'interrupted'
         if monitor.phase == 'landed':
+            monitor.wait_for_truth(after=monitor.series['phase'][-1][0])
             return 0, 'landed'
         if monitor.phase == 'aborted':
             return 1, 'aborted'
@@ -282,8 +292,8 @@ def _report(monitor: Monitor, outcome: str, code: int, args, run_dir: Path) -> d
     start = next((t for t, p in phases if p not in ('idle',)), None)
     end = next((t for t, p in phases if p == 'landed'), None)
     error = None
-    if code == 0 and s['truth']:
-        x, y = s['truth'][-1][1:3]
+    if code == 0 and s['truth'] and end is not None:  # where the drone was when the controller declared it landed
+        x, y = min(s['truth'], key=lambda r: abs(r[0] - end))[1:3]
         error = math.hypot(x, y)
     summary = {'outcome': outcome, 'exit_code': code,
                'landing_error_m': None if error is None else round(error, 4),

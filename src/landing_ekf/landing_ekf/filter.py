@@ -10,8 +10,8 @@ Outliers: the normalised innovation squared is checked against the chi-square qu
 measurement's dimension; after `max_rejections` rejections in a row of one kind the next one is accepted with the
 covariance widened to it, so a real jump (a moved pad) is not locked out for ever.
 
-The filter starts uninitialised and initialises on the first vision fix; until then other measurements are ignored
-(counted). The drone's attitude for each step comes from the IMU sample nearest in time.
+The filter starts uninitialised and initialises on the first vision fix that has an IMU sample near it (the fix's yaw
+less the IMU's is the yaw offset); until then other measurements are ignored (counted). The drone's attitude for each step comes from the IMU sample nearest in time.
 """
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ from .model import N, O, Attitude
 
 @dataclass
 class FilterConfig:
-    history: float = 0.5                # s of measurements kept for late fusion
+    history: float = 1.5                # s of measurements kept for late fusion (a loaded machine delays images)
     accel_noise: float = 0.8            # m/s^2 / sqrt(Hz), acceleration error with the IMU's force
     accel_noise_without_imu: float = 3.0
     offset_noise: float = 0.01          # rad / sqrt(s), random walk of the yaw offset
@@ -133,9 +133,13 @@ class LandingFilter:
     def add_vision(self, t: float, position, yaw: float, covariance) -> str:
         """A vision fix: base_link position and yaw in landing_pad, covariance (4x4 over x, y, z, yaw)."""
         att = self.attitude_at(t)
-        imu_yaw = 0.0 if att is None else att.yaw
-        z = np.array([*position, model.wrap(yaw - imu_yaw)], float)
         R = np.asarray(covariance, float)
+        if att is None:  # the yaw offset is vision's yaw less the IMU's: without the IMU only the position counts
+            if not self.initialised:
+                return self._count('vision_without_imu')
+            self.counters['vision_position_only'] += 1
+            return self._add(_Entry(t, self._next(), 'vision', np.asarray(position, float), R[0:3, 0:3]))
+        z = np.array([*position, model.wrap(yaw - att.yaw)], float)
         if not self.initialised:
             self._initialise(t, z, R)
             return 'initialised'
@@ -244,7 +248,7 @@ class LandingFilter:
         att = self.attitude_at(entry.t) or Attitude(0.0, 0.0, 0.0)
         h, H, R = self._measurement(entry, att)
         y = entry.z - h
-        if entry.kind == 'vision':
+        if entry.kind == 'vision' and len(y) == 4:
             y[3] = model.wrap(y[3])
         if first:
             entry.decision = self._gate(entry.kind, y, H, R)
@@ -276,12 +280,14 @@ class LandingFilter:
     def _restart_position(self, z: np.ndarray, R: np.ndarray) -> None:
         """Position and yaw offset from the fix, uncorrelated with the rest; velocity and bias are kept."""
         x, P = self.ekf.x, self.ekf.P
-        x[model.P], x[O] = z[:3] + x[model.V] * x[model.D], z[3]  # the fix shows where the drone was d ago
-        for i in (0, 1, 2, O):
+        x[model.P] = z[:3] + x[model.V] * x[model.D]  # the fix shows where the drone was d ago
+        states = (0, 1, 2, O) if len(z) == 4 else (0, 1, 2)  # a position-only fix keeps the offset
+        for i in states:
             P[i, :] = 0.0
             P[:, i] = 0.0
         P[0:3, 0:3] = R[0:3, 0:3]
-        P[O, O] = R[3, 3]
+        if len(z) == 4:
+            x[O], P[O, O] = z[3], R[3, 3]
 
     def _update(self, y: np.ndarray, H: np.ndarray, R: np.ndarray) -> None:
         x = self.ekf.x
@@ -292,7 +298,8 @@ class LandingFilter:
         c, x = self.config, self.ekf.x
         if entry.kind == 'vision':
             h, H = model.vision_model(x)
-            return h, H, entry.R
+            n = len(entry.z)  # 3 when the fix had no IMU sample near it: position only
+            return h[:n], H[:n], entry.R
         if entry.kind == 'velocity':
             h, H = model.velocity_model(x, att)
             return h, H, np.diag([c.velocity_noise ** 2] * 2 + [c.vertical_velocity_noise ** 2])

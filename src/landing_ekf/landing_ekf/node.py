@@ -20,7 +20,7 @@ from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
@@ -68,9 +68,12 @@ class LandingEkfNode(Node):
         self._angular = (0.0, 0.0, 0.0)
         self.odom_pub = self.create_publisher(Odometry, 'landing/odom', 10)
         self.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', self.on_vision, 10)
-        self.create_subscription(Imu, 'ardrone/imu', self.on_imu, qos_profile_sensor_data)
-        self.create_subscription(TwistStamped, 'ardrone/velocity', self.on_velocity, qos_profile_sensor_data)
-        self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, qos_profile_sensor_data)
+        # Best effort as the driver publishes, but a second of navdata deep: while a late fix rewinds the filter
+        # (tens of ms on a busy machine) the 200 Hz navdata must wait, not be lost.
+        navdata = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.create_subscription(Imu, 'ardrone/imu', self.on_imu, navdata)
+        self.create_subscription(TwistStamped, 'ardrone/velocity', self.on_velocity, navdata)
+        self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, navdata)
         self.create_service(Trigger, 'landing_ekf/reset', self.on_reset)
         self.create_timer(1.0 / p['rate'], self.publish)
         self.create_timer(5.0, lambda: self.get_logger().info(f'counters: {dict(self.filter.counters)}'))

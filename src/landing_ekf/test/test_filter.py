@@ -61,7 +61,10 @@ def test_outliers_are_rejected_and_a_real_jump_is_followed():
 
 
 def test_uninitialised_until_vision_and_too_old_measurements_are_counted():
-    f = LandingFilter()
+    f = LandingFilter(FilterConfig(history=0.5))
+    # Before the first IMU sample a fix's yaw offset is unknown: it does not initialise the filter.
+    assert f.add_vision(0.0, (1.0, 2.0, 0.8), 0.5, np.diag([1e-4] * 3 + [1e-3])) == 'vision_without_imu'
+    assert not f.initialised
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 0.2), np.array([0.0, 0.0, model.G])))
     assert f.add_velocity(0.0, (0.1, 0.0, 0.0)) == 'waiting_for_vision' and f.estimate(0.0) is None
     assert f.add_vision(0.1, (1.0, 2.0, 0.8), 0.5, np.diag([1e-4] * 3 + [1e-3])) == 'initialised'
@@ -110,3 +113,15 @@ def test_attitude_from_quaternion_round_trip():
     np.testing.assert_allclose(model.rotation(att.roll, att.pitch, att.yaw), Rotation.from_quat(q).as_matrix(),
                                atol=1e-12)
     assert math.isclose(model.wrap(3 * math.pi), math.pi) or math.isclose(model.wrap(3 * math.pi), -math.pi)
+
+
+def test_a_fix_far_from_any_imu_sample_corrects_the_position_and_leaves_the_yaw_offset():
+    f = LandingFilter()
+    f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 0.2), np.array([0.0, 0.0, model.G])))
+    f.add_vision(0.05, (1.0, 2.0, 0.8), 0.5, np.diag([1e-2] * 3 + [1e-3]))
+    offset = f.ekf.x[model.O]
+    # 0.5 s later with no IMU sample near it (navdata lost): the yaw it carries cannot be compared with anything.
+    assert f.add_vision(0.55, (1.1, 2.0, 0.8), 2.0, np.diag([1e-4] * 3 + [1e-3])) == 'vision_fused'
+    assert f.counters['vision_position_only'] == 1
+    assert f.estimate(0.55).position[0] == pytest.approx(1.1, abs=0.02)
+    assert f.ekf.x[model.O] == pytest.approx(offset, abs=1e-6)

@@ -45,6 +45,23 @@ def _stamp(t):
     return Time(nanoseconds=int(t * 1e9)).to_msg()
 
 
+def _level(stamp):
+    """An IMU sample of a level drone at stamp: the attitude a fix needs to initialise the filter."""
+    msg = Imu()
+    msg.header.stamp, msg.orientation.w = _stamp(stamp), 1.0
+    return msg
+
+
+def _wait(condition, publish=None, seconds=5.0):
+    """Until condition holds (publishing again meanwhile, the IMU being best effort), or seconds pass."""
+    end = time.monotonic() + seconds
+    while not condition() and time.monotonic() < end:
+        if publish is not None:
+            publish()
+        time.sleep(0.05)
+    return condition()
+
+
 def _publishers(peer):
     return {
         'vision': peer.create_publisher(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', 10),
@@ -165,11 +182,12 @@ def test_bad_messages_are_rejected_counted_and_survived(graph):
                  'outside the sensor', 'velocity: NaN or inf'):
         assert text in reasons, reasons
     assert not node.filter.initialised  # nothing bad initialised it
-    pubs['vision'].publish(pose(stamp=node.get_clock().now().nanoseconds * 1e-9))
-    end = time.monotonic() + 5
-    while not node.filter.initialised and time.monotonic() < end:
-        time.sleep(0.05)
-    assert node.filter.initialised
+    stamp = node.get_clock().now().nanoseconds * 1e-9
+    pubs['vision'].publish(pose(stamp=stamp))
+    assert _wait(lambda: node.counters['vision_without_imu'] == 1)  # no attitude yet: the yaw offset is unknown
+    assert _wait(lambda: node.filter.attitude_at(stamp) is not None, lambda: pubs['imu'].publish(_level(stamp)))
+    pubs['vision'].publish(pose(stamp=stamp))
+    assert _wait(lambda: node.filter.initialised)
 
 
 def test_bad_parameters_stop_the_node(graph):
@@ -188,6 +206,7 @@ def test_time_running_backwards_resets_the_filter(graph):
     executor.add_node(sim)
     clock = peer.create_publisher(Clock, '/clock', 10)
     vision = peer.create_publisher(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', 10)
+    imu = peer.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data)
 
     def tick(seconds, until):
         end = time.monotonic() + 5
@@ -201,6 +220,7 @@ def test_time_running_backwards_resets_the_filter(graph):
     fix.header.frame_id, fix.header.stamp = 'landing_pad', _stamp(100.0)
     fix.pose.pose.orientation.w = 1.0
     fix.pose.covariance = [float(v) for v in (np.eye(6) * 1e-4).reshape(-1)]
+    assert tick(100.0, lambda: imu.publish(_level(100.0)) or sim.filter.attitude_at(100.0) is not None)
     vision.publish(fix)
     assert tick(100.0, lambda: sim.filter.initialised)
     assert tick(50.0, lambda: sim.counters['time_jumps'] == 1)  # a replay looped back
