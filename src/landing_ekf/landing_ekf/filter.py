@@ -253,16 +253,22 @@ class LandingFilter:
         if first:
             entry.decision = self._gate(entry.kind, y, H, R)
         if entry.decision == 'reject':
-            return self._count(f'{entry.kind}_rejected')
+            return self._tally(f'{entry.kind}_rejected', first)
         if entry.decision == 'force':
-            self.counters[f'{entry.kind}_forced'] += 1
+            self._tally(f'{entry.kind}_forced', first)
             if entry.kind == 'vision':  # the pad moved (or was misplaced at the start): start over from this fix
                 self._restart_position(entry.z, entry.R)
                 return 'vision_forced'
             Hp = np.linalg.pinv(H)  # widen the covariance so this measurement is believed
             self.ekf.P = self.ekf.P + Hp @ np.outer(y, y) @ Hp.T
         self._update(y, H, R)
-        return self._count(f'{entry.kind}_fused')
+        return self._tally(f'{entry.kind}_fused', first)
+
+    def _tally(self, what: str, first: bool) -> str:
+        """Count an outcome once: a measurement fused again after a late one is not a new measurement."""
+        if first:
+            self.counters[what] += 1
+        return what
 
     def _gate(self, kind: str, y: np.ndarray, H: np.ndarray, R: np.ndarray) -> str:
         """accept, reject, or force (after max_rejections rejections in a row of this kind)."""

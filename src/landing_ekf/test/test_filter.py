@@ -125,3 +125,14 @@ def test_a_fix_far_from_any_imu_sample_corrects_the_position_and_leaves_the_yaw_
     assert f.counters['vision_position_only'] == 1
     assert f.estimate(0.55).position[0] == pytest.approx(1.1, abs=0.02)
     assert f.ekf.x[model.O] == pytest.approx(offset, abs=1e-6)
+
+
+def test_measurements_fused_again_after_a_late_fix_are_counted_once():
+    f = LandingFilter()
+    for k in range(60):
+        f.add_imu(ImuSample(0.01 * k, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
+    f.add_vision(0.0, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3]))
+    for k in range(1, 26):
+        f.add_velocity(0.02 * k, (0.0, 0.0, 0.0))
+    assert f.add_vision(0.2, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3])) == 'vision_fused'
+    assert f.counters['late'] == 1 and f.counters['vision_fused'] == 1 and f.counters['velocity_fused'] == 25
