@@ -133,6 +133,6 @@ def test_measurements_fused_again_after_a_late_fix_are_counted_once():
         f.add_imu(ImuSample(0.01 * k, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
     f.add_vision(0.0, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3]))
     for k in range(1, 26):
-        f.add_velocity(0.02 * k, (0.0, 0.0, 0.0))
+        f.add_velocity(0.021 * k, (0.0, 0.0, 0.0))
     assert f.add_vision(0.2, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3])) == 'vision_fused'
     assert f.counters['late'] == 1 and f.counters['vision_fused'] == 1 and f.counters['velocity_fused'] == 25
