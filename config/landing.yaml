@@ -121,8 +121,9 @@ landing_controller:
     search_step_time: 0.6         # s of turning (34 degrees)
     search_pause_time: 0.5        # s of looking still (a turning camera blurs the marker)
     search_climb_time: 2.5
-    search_low_altitude: 0.35     # m: first front-camera height (pads from 1.2 m)
-    search_mid_altitude: 1.0      # m: second (far pads)
+    search_far_altitude: 0.8      # m: front-camera turns, far band first (pads 2.8-4 m away)
+    search_mid_altitude: 0.55     # m: pads 1.9-2.8 m away
+    search_low_altitude: 0.35     # m: pads 1.2-1.9 m away (the marker reads 10-15 degrees below the horizon)
     sigma_known: 0.15
     descend_sigma_max: 0.04
     lost_sigma: 0.08
@@ -136,7 +137,7 @@ landing_controller:
     max_retries: 3
     estimate_timeout: 0.3
     takeoff_timeout: 10.0
-    search_timeout: 60.0
+    search_timeout: 90.0          # s: the look, the wide look and three front turns take about 62 s
     approach_timeout: 30.0
     align_timeout: 20.0
     relocate_timeout: 30.0

@@ -90,6 +90,7 @@ class DroneEmulator:
         self.frame_source = frame_source
         self.lock = threading.Lock()
         self.stats: Counter = Counter()
+        self.last_frame_error = ''  # what the frame source raised last (counted in video_frame_errors)
         self.settings: dict[str, str] = {'general:navdata_demo': 'TRUE', 'video:video_channel': '0',
                                          'video:video_codec': '129', 'general:navdata_options': '65537'}
         self.received: deque[str] = deque(maxlen=2000)  # every accepted command, for tests
@@ -349,7 +350,8 @@ class DroneEmulator:
         while not self._stop.is_set():
             now = time.monotonic()
             if now >= next_frame and self.frame_source is not None:
-                next_frame += period
+                # A frame that took longer than the period to make delays the next: no burst to catch up
+                next_frame = next_frame + period if next_frame + period > now else now + period
                 latency = self.latency.step(period)
                 if self.config.frame_loss > 0.0 and self._video_rng.random() < self.config.frame_loss:
                     self.stats['video_frames_lost'] += 1
@@ -357,8 +359,13 @@ class DroneEmulator:
                 wanted = int(self.settings.get('video:video_channel', '0'))
                 with self.lock:
                     state = copy.deepcopy(self.model.state)
-                image = self.frame_source(wanted, state,
-                                          not self.config.disturbances.occluded(wanted, self.flight_time()))
+                try:
+                    image = self.frame_source(wanted, state,
+                                              not self.config.disturbances.occluded(wanted, self.flight_time()))
+                except Exception as exc:  # noqa: BLE001 - a pluggable source: one bad frame must not end the stream
+                    self.stats['video_frame_errors'] += 1
+                    self.last_frame_error = f'{type(exc).__name__}: {exc}'
+                    continue
                 if image is not None:
                     if encoder is None or wanted != channel or encoder.width != image.shape[1]:
                         encoder, channel = self._encoder(image.shape[1], image.shape[0]), wanted

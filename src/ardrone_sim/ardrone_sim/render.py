@@ -96,8 +96,9 @@ class PadRenderer:
         self._floor_texel = floor_texel
         self._rays = self._sample_rays()
 
-    def _sample_rays(self) -> np.ndarray:
-        """Unit-depth rays (x, y, 1) in the optical frame for every sample of the supersampled image."""
+    def _sample_rays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Unit-depth rays (x, y, 1) in the optical frame for every sample of the supersampled image, as x and y
+        planes (float32: the floor cut then costs a few milliseconds at 720p, not tens)."""
         s = self.supersample
         offsets = (np.arange(s) + 0.5) / s - 0.5
         us = (np.arange(self.camera.width)[:, None] + offsets).reshape(-1)
@@ -106,44 +107,54 @@ class PadRenderer:
         pixels = np.stack([uu.ravel(), vv.ravel()], axis=1).reshape(-1, 1, 2)
         criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12)
         xy = cv2.undistortPoints(pixels, self.camera.K, self.camera.D, criteria=criteria).reshape(-1, 2)
-        return np.column_stack([xy, np.ones(len(xy))]).astype(np.float64)
+        return np.ascontiguousarray(xy[:, 0], np.float32), np.ascontiguousarray(xy[:, 1], np.float32)
 
     def render(self, T_pad_camera: np.ndarray, noise_sigma: float = 0.0, blur_sigma: float = 0.0,
                rng: np.random.Generator | None = None, markers: bool = True) -> np.ndarray:
         """A mono8 image of the scene seen by an optical frame at pose T_pad_camera (4x4, camera in landing_pad);
         markers=False draws the pad blank, as when something covers its markers."""
-        x, y, hits = self.floor_points(T_pad_camera)
-        value = self._shade_floor(x, y)
-        on_pad = hits & (x >= self._pad_lo[0]) & (x <= self._pad_hi[0]) & (y >= self._pad_lo[1]) & (y <= self._pad_hi[1])
-        value[on_pad] = WHITE
-        idx = np.flatnonzero(on_pad)
-        for marker in self._markers if markers else ():
-            self._shade_marker(marker, x[idx], y[idx], idx, value)
-        value[~hits] = SKY
-        s = self.supersample
-        image = value.reshape(self.camera.height, s, self.camera.width, s).mean(axis=(1, 3))
+        image = self.render_float(T_pad_camera, markers)
         if blur_sigma > 0.0:
             image = cv2.GaussianBlur(image, (0, 0), blur_sigma)
         if noise_sigma > 0.0:
             image = image + (rng or np.random.default_rng()).normal(0.0, noise_sigma, image.shape)
         return np.clip(np.rint(image), 0, 255).astype(np.uint8)
 
+    def render_float(self, T_pad_camera: np.ndarray, markers: bool = True) -> np.ndarray:
+        """The scene as float32 grey levels before any sensor effect (for a caller that adds its own)."""
+        x, y, hits = self.floor_points(T_pad_camera)
+        value = self._shade_floor(x, y)
+        on_pad = hits & (x >= self._pad_lo[0]) & (x <= self._pad_hi[0]) & (y >= self._pad_lo[1]) & (y <= self._pad_hi[1])
+        value[on_pad] = WHITE
+        idx = np.flatnonzero(on_pad)
+        for marker in self._markers if markers else ():
+            self._shade_marker(marker, x[idx].astype(np.float64), y[idx].astype(np.float64), idx, value)
+        value[~hits] = SKY
+        s = self.supersample
+        if s == 1:
+            return value.reshape(self.camera.height, self.camera.width)
+        return value.reshape(self.camera.height, s, self.camera.width, s).mean(axis=(1, 3))
+
     def floor_points(self, T_pad_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Where each sample ray meets the floor: x, y in landing_pad (m) and whether it meets it at all."""
-        R, origin = T_pad_camera[:3, :3], T_pad_camera[:3, 3]
+        R, origin = T_pad_camera[:3, :3].astype(np.float32), T_pad_camera[:3, 3]
         if origin[2] <= 0.0:
             raise ValueError(f'camera at height {origin[2]:.3f} m is not above the pad plane')
-        d = self._rays @ R.T
-        hits = d[:, 2] < -1e-9
-        lam = np.where(hits, -origin[2] / np.where(hits, d[:, 2], -1.0), 0.0)
-        return origin[0] + lam * d[:, 0], origin[1] + lam * d[:, 1], hits
+        rx, ry = self._rays
+        dz = R[2, 0] * rx + R[2, 1] * ry + R[2, 2]
+        hits = dz < -1e-9
+        lam = np.float32(-origin[2]) / np.where(hits, dz, np.float32(-1.0))
+        lam[~hits] = 0.0
+        x = (R[0, 0] * rx + R[0, 1] * ry + R[0, 2]) * lam + np.float32(origin[0])
+        y = (R[1, 0] * rx + R[1, 1] * ry + R[1, 2]) * lam + np.float32(origin[1])
+        return x, y, hits
 
     def _shade_floor(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         size = self._floor.shape[0]
         shape = (self.camera.height * self.supersample, self.camera.width * self.supersample)
-        tu = np.mod(x / self._floor_texel + size / 2, size).astype(np.float32).reshape(shape)
-        tv = np.mod(size / 2 - y / self._floor_texel, size).astype(np.float32).reshape(shape)
-        return cv2.remap(self._floor, tu, tv, cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP).reshape(-1).astype(np.float64)
+        tu = np.mod(x * np.float32(1.0 / self._floor_texel) + np.float32(size / 2), np.float32(size)).reshape(shape)
+        tv = np.mod(np.float32(size / 2) - y * np.float32(1.0 / self._floor_texel), np.float32(size)).reshape(shape)
+        return cv2.remap(self._floor, tu, tv, cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP).reshape(-1)
 
     @staticmethod
     def _shade_marker(marker: _MarkerCells, x: np.ndarray, y: np.ndarray, idx: np.ndarray, value: np.ndarray) -> None:

@@ -15,6 +15,8 @@ from .room import Banded
 
 # Optical frames in base_link (docs/architecture.md, Frames): front at (0.21, 0, 0) looking forward, bottom at (0, -0.02, 0) looking down.
 MOUNTS = {0: ((0.21, 0.0, 0.0), (-np.pi / 2, 0.0, -np.pi / 2)), 1: ((0.0, -0.02, 0.0), (np.pi, 0.0, -np.pi / 2))}
+# The longest smear a 12 ms exposure gets on the drone: a 5 rad/s turn sweeps about 70 px of the 720p front image.
+MAX_BLUR_PX = 80.0
 
 
 def load_pad(path: str | Path) -> SimpleNamespace:
@@ -42,7 +44,7 @@ def _transform(xyz, rpy) -> np.ndarray:
     return T
 
 
-def _body_pose(position, phi: float, theta: float, psi: float) -> np.ndarray:
+def body_pose(position, phi: float, theta: float, psi: float) -> np.ndarray:
     """base_link in landing_pad from the drone's state (drone conventions: roll = phi, pitch = -theta, yaw = -psi)."""
     T = np.eye(4)
     T[:3, :3] = Rotation.from_euler('xyz', (phi, -theta, -psi)).as_matrix()
@@ -55,6 +57,8 @@ def motion_blur(image: np.ndarray, shift: np.ndarray) -> np.ndarray:
     length = float(np.hypot(*shift))
     if length < 0.5:
         return image
+    if length > MAX_BLUR_PX:
+        shift, length = np.asarray(shift, float) * (MAX_BLUR_PX / length), MAX_BLUR_PX
     size = 2 * int(np.ceil(length / 2)) + 1
     kernel = np.zeros((size, size), np.float32)
     centre = (size - 1) / 2
@@ -85,6 +89,8 @@ class CameraScene:
         self.exposure = exposure
         self.frame_period = frame_period
         self.rng = np.random.default_rng(seed)
+        self._noise_bank: dict[tuple[int, int], np.ndarray] = {}
+        self._reach: dict[int, np.ndarray] = {}
         self.gain = Banded(*gain_range, tau=3.0, rng=np.random.default_rng([seed, 3]))
         self.pad_points = np.vstack([np.column_stack([marker_corners(m)[:, :2], np.zeros(4), np.ones(4)])
                                      for m in pad.markers])
@@ -93,27 +99,54 @@ class CameraScene:
         renderer = self.renderers[channel]
         if channel == 0 and self.front_hd is not None and self.codec() == 131:
             renderer = self.front_hd
-        T = _body_pose(state.position, state.phi, state.theta, state.psi) @ self.mounts[channel]
-        image = renderer.render(T, markers=markers).astype(np.float32)
+        T = body_pose(state.position, state.phi, state.theta, state.psi) @ self.mounts[channel]
+        image = renderer.render_float(T, markers=markers)
         if self.exposure > 0.0:
-            image = motion_blur(image, self._image_motion(renderer.camera, state, channel, T))
-        image = image * self.gain.step(self.frame_period)
+            image = motion_blur(image, self.image_motion(renderer.camera, state, channel, T))
+        image = image * np.float32(self.gain.step(self.frame_period))
         if self.noise > 0.0:
-            image = image + self.rng.normal(0.0, self.noise, image.shape).astype(np.float32)
-        gray = np.clip(np.rint(image), 0, 255).astype(np.uint8)
+            image += self._noise(image.shape)
+        gray = np.clip(image + np.float32(0.5), 0, 255).astype(np.uint8)
         return np.repeat(gray[..., None], 3, axis=2)
 
-    def _image_motion(self, camera, state, channel: int, T_end: np.ndarray) -> np.ndarray:
-        """Mean image motion (px) of the pad's corners from the start of the exposure to its end; zero when the pad
-        is behind the camera at either end."""
+    def _noise(self, shape: tuple[int, int]) -> np.ndarray:
+        """Sensor noise for one frame: a random window of a few stored noise fields (a fresh field per frame cost
+        35 ms at 720p, a quarter of the frame's budget)."""
+        margin = 64
+        bank = self._noise_bank.get(shape)
+        if bank is None:
+            bank = self.rng.standard_normal((4, shape[0] + margin, shape[1] + margin), dtype=np.float32) * \
+                np.float32(self.noise)
+            self._noise_bank[shape] = bank
+        k, dy, dx = self.rng.integers(0, (4, margin, margin))
+        return bank[k, dy:dy + shape[0], dx:dx + shape[1]]
+
+    def image_motion(self, camera, state, channel: int, T_end: np.ndarray) -> np.ndarray:
+        """Mean image motion (px) of the pad's corners from the start of the exposure to its end; zero unless every
+        corner is in view at both ends (outside the view the lens model folds back and gives any pixel at all: a
+        pad beside the view once asked for a kernel of 10^5 px and stopped the video)."""
         e = self.exposure
-        T_start = _body_pose(state.position - e * state.velocity, state.phi - e * state.phi_rate,
+        T_start = body_pose(state.position - e * state.velocity, state.phi - e * state.phi_rate,
                              state.theta - e * state.theta_rate, state.psi - e * state.yaw_rate) @ self.mounts[channel]
+        reach = self._view_reach(camera)
         ends = []
         for T in (T_start, T_end):
             in_camera = (np.linalg.inv(T) @ self.pad_points.T)[:3].T
             if np.any(in_camera[:, 2] <= 0.05):
                 return np.zeros(2)
+            rays = in_camera[:, :2] / in_camera[:, 2:3]
+            if np.any(np.abs(rays) > reach):
+                return np.zeros(2)
             pixels, _ = cv2.projectPoints(in_camera, np.zeros(3), np.zeros(3), camera.K, camera.D)
             ends.append(pixels.reshape(-1, 2))
         return (ends[1] - ends[0]).mean(axis=0)
+
+    def _view_reach(self, camera) -> np.ndarray:
+        """The largest |x/z| and |y/z| of a ray the camera images (its corners and edge midpoints, undistorted)."""
+        key = id(camera)
+        if key not in self._reach:
+            w, h = camera.width - 1, camera.height - 1
+            rim = np.array([[0, 0], [w, 0], [0, h], [w, h], [w / 2, 0], [w / 2, h], [0, h / 2], [w, h / 2]], float)
+            rays = cv2.undistortPoints(rim.reshape(-1, 1, 2), camera.K, camera.D).reshape(-1, 2)
+            self._reach[key] = np.abs(rays).max(axis=0)
+        return self._reach[key]

@@ -52,6 +52,8 @@ class SimNode(Node):
             gain_range=tuple(sc.gain_range), frame_period=1.0 / sc.video_fps)
         self.truth = self.create_publisher(Odometry, 'sim/ground_truth', 10)
         self.create_timer(0.02, self.publish_truth)
+        self._frame_errors = 0
+        self.create_timer(1.0, self.report_frame_errors)
         self.emulator.start()
         self.get_logger().info(f'simulated AR.Drone from {path} on {host}: AT {self.emulator.ports[0]}, navdata '
                                f'{self.emulator.ports[1]}, video {self.emulator.ports[2]}')
@@ -75,12 +77,19 @@ class SimNode(Node):
         msg.pose.covariance[0] = 0.0 if mode != 'emergency' else math.inf
         self.truth.publish(msg)
 
+    def report_frame_errors(self) -> None:
+        """A warning when the renderer failed on a frame since the last look (the stream goes on without it)."""
+        errors = self.emulator.stats['video_frame_errors']
+        if errors > self._frame_errors:
+            self.get_logger().warning(f'{errors} frames not rendered so far, the last: {self.emulator.last_frame_error}')
+            self._frame_errors = errors
+
     def destroy_node(self):
         self.emulator.stop()
         stats = self.emulator.stats
         self.get_logger().info(f'stopped: {stats["navdata_sent"]} navdata packets sent, {stats["navdata_dropped"]} '
                                f'dropped by the scenario, {stats["video_frames_sent"]} video frames sent, '
-                               f'{stats["video_frames_lost"]} lost')
+                               f'{stats["video_frames_lost"]} lost, {stats["video_frame_errors"]} not rendered')
         return super().destroy_node()
 
 

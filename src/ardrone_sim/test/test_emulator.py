@@ -3,6 +3,7 @@ import math
 import socket
 import time
 
+import numpy as np
 import pytest
 from ardrone_driver.at_commands import CommandSequencer, session_ids
 from ardrone_driver.navdata import decode
@@ -94,3 +95,26 @@ def test_motion_model_terminal_speed_climb_and_touchdown():
     for _ in range(2000):
         model.step(0.005, False, None)  # land
     assert model.state.mode == 'landed' and model.state.position[2] == 0.0
+
+
+def test_a_frame_source_that_fails_loses_that_frame_not_the_stream():
+    calls = []
+
+    def source(channel, state, markers=True):
+        calls.append(channel)
+        if len(calls) == 2:
+            raise MemoryError('a kernel of 10^5 px')
+        return np.full((36, 64, 3), 128, np.uint8)
+
+    emulator = DroneEmulator(EmulatorConfig(at_port=0, navdata_port=0, video_port=0, video_fps=30.0),
+                             frame_source=source).start()
+    try:
+        video = socket.create_connection(('127.0.0.1', emulator.ports[2]), timeout=5.0)
+        received, end = b'', time.monotonic() + 10.0
+        while received.count(b'PaVE') < 5 and time.monotonic() < end:
+            received += video.recv(65536)
+        video.close()
+        assert received.count(b'PaVE') >= 5
+        assert emulator.stats['video_frame_errors'] == 1 and 'MemoryError' in emulator.last_frame_error
+    finally:
+        emulator.stop()

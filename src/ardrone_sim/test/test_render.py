@@ -50,7 +50,8 @@ def test_every_pixel_sees_the_floor_point_that_projects_onto_it(name):
     points = np.column_stack([x[hits], y[hits], np.zeros(hits.sum())])
     pixels, _ = cv2.projectPoints(points, cv2.Rodrigues(R)[0], -R @ T[:3, 3], camera.K, camera.D)
     vv, uu = np.divmod(np.flatnonzero(hits), camera.width)
-    np.testing.assert_allclose(pixels.reshape(-1, 2), np.column_stack([uu, vv]), atol=1e-6)
+    # float32 rays: within 1e-4 px, a thousandth of what the detector resolves
+    np.testing.assert_allclose(pixels.reshape(-1, 2), np.column_stack([uu, vv]), atol=2e-4)
 
 
 @pytest.mark.parametrize('name, eye, target, roll', [

@@ -1,6 +1,7 @@
 """The room and the sensors of a real flight: every new scenario key validated by name, the random processes with the
 statistics they claim, the drone drifting on its own flow error, the ground effect, and motion blur."""
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -8,9 +9,10 @@ import pytest
 from ardrone_sim.motion import Dynamics, MotionModel
 from ardrone_sim.room import Air, Banded, FlowError, GaussMarkov, Gusts
 from ardrone_sim.scenario import load_scenario
-from ardrone_sim.scene import motion_blur
+from ardrone_sim.scene import MAX_BLUR_PX, CameraScene, body_pose, load_camera, load_pad, motion_blur
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'sim'
+CAMERAS = CONFIG.parent / 'camera'
 
 
 def test_the_families_load_and_indoor_is_rougher_than_calm_and_gusty_than_indoor():
@@ -117,3 +119,24 @@ def test_motion_blur_smears_an_edge_over_its_shift():
     assert 8 <= len(ramp) <= 12 and abs(ramp.mean() - 39.5) < 1.5
     assert np.array_equal(motion_blur(image, np.array([0.2, 0.1])), image)
     assert np.allclose(motion_blur(image, np.array([0.0, 12.0]))[20], image[20])  # along the edge: unchanged
+
+
+def test_a_pad_beside_the_view_is_not_smeared_and_a_fast_turn_is_bounded():
+    scene = CameraScene(load_pad(CONFIG.parent / 'pads' / 'paper_130mm.yaml'), load_camera(CAMERAS / 'ardrone_front.yaml'),
+                        load_camera(CAMERAS / 'ardrone_bottom.yaml'), exposure=0.012)
+
+    def smear(position, psi, yaw_rate):
+        state = SimpleNamespace(position=np.array(position, float), phi=0.0, theta=0.0, psi=psi,
+                                velocity=np.zeros(3), phi_rate=0.0, theta_rate=0.0, yaw_rate=yaw_rate)
+        assert scene(0, state) is not None
+        T = body_pose(state.position, 0.0, 0.0, psi) @ scene.mounts[0]
+        return np.hypot(*scene.image_motion(scene.renderers[0].camera, state, 0, T))
+
+    # The pad far outside the view, where the lens model's polynomial puts it 10^8 px away: before, such a frame asked
+    # for a kernel that size and ended the video stream.
+    assert smear((0.0, 1.0, 0.5), 0.375, 2.0) == 0.0
+    assert 3.0 < smear((-2.0, 0.0, 0.5), 0.0, 1.0) < MAX_BLUR_PX  # in view, turning at 1 rad/s: a few px
+    image = np.zeros((40, 400), np.float32)
+    image[:, 200:] = 200.0
+    row = motion_blur(image, np.array([1e5, 0.0]))[20]
+    assert len(np.flatnonzero((row > 5) & (row < 195))) <= MAX_BLUR_PX + 2

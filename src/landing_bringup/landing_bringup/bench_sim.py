@@ -106,7 +106,7 @@ def main(argv=None) -> int:
     parser.add_argument('--families', nargs='+', default=['calm', 'indoor', 'gusty'])
     parser.add_argument('--paper-runs', type=int, default=20, help="trials from the paper's start per family")
     parser.add_argument('--random-runs', type=int, default=20, help='trials from random starts per family')
-    parser.add_argument('--timeout', type=float, default=90.0, help='seconds a landing may take')
+    parser.add_argument('--timeout', type=float, default=150.0, help='seconds a landing may take')
     parser.add_argument('--params-file', default=None, help='node parameters (default: config/landing.yaml)')
     parser.add_argument('--domain-id', type=int, default=77)
     parser.add_argument('--out', default='runs/bench_sim.json')

@@ -46,7 +46,8 @@ def parse_args(argv):
                         help='simulator scenario YAML (default: config/sim/indoor.yaml, the paper\'s start indoors)')
     parser.add_argument('--drone-ip', default=None, help='fly a real AR.Drone at this address instead')
     parser.add_argument('--params-file', default=None, help='node parameters (default: config/landing.yaml)')
-    parser.add_argument('--timeout', type=float, default=90.0, help='give up after this many seconds')
+    parser.add_argument('--timeout', type=float, default=150.0,
+                        help='give up after this many seconds (the search alone may take 90)')
     parser.add_argument('--runs-dir', default='runs')
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 42)))
     parser.add_argument('--no-plots', action='store_true')

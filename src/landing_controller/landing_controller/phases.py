@@ -5,9 +5,10 @@
   landed
 
 - search: the marker was never seen. A look ahead with the front camera (`search_look_time`), then over where the
-  drone is: a climb to `search_wide_altitude`, turning with the bottom camera, whose footprint then covers the floor within about a metre all round; then at two heights in
-  turn (low, where the front camera sees the nearest pads beyond that; middle, where it sees the far ones) a full
-  turn with the front camera; until the filter has a pad. The drone brakes on its own flow velocity all the while.
+  drone is: a climb to `search_wide_altitude`, turning with the bottom camera, whose footprint then covers the
+  floor within about a metre all round; then a full turn with the front camera at each of three heights (far,
+  middle, low: each sees the marker in its own band of distances); until the filter has a pad. The drone brakes on
+  its own flow velocity all the while.
 - approach: front camera; fly to a point above the pad at the approach height, facing it, slowing down towards the
   switch distance so the bottom camera picks the pad up without overshooting it.
 - align: bottom camera; fly over the pad and hold there (coming down from a search height no faster than the pad
@@ -100,10 +101,13 @@ class ControllerConfig:
     search_wide_yaw_rate: float = 1.0    # rad/s, turning there in the same steps
     search_brake: float = 1.5            # 1/s: braking on the flow velocity while searching
     search_climb_time: float = 2.5       # s to reach the next search height
-    search_low_altitude: float = 0.35    # m: the first front-camera height (it sees pads from 1.2 m, where the
-                                         # wide look down stops)
+    # Front-camera heights, far band first (on the way down from the wide look). The indoor camera (blur, gain,
+    # noise, 1.5 Mbit/s) reads the marker only about 10-15 degrees below the horizon: higher, the pad is under the
+    # view (it ends about 18 degrees down); lower, the marker is too foreshortened to decode.
+    search_far_altitude: float = 0.8     # m: pads about 2.8-4 m away
+    search_mid_altitude: float = 0.55    # m: pads about 1.9-2.8 m away
+    search_low_altitude: float = 0.35    # m: pads about 1.2-1.9 m away (nearer ones: the wide look down)
     search_kp_z: float = 0.6             # 1/s: height gain while searching (no overshoot on the way down from high)
-    search_mid_altitude: float = 1.0     # m: the second (it sees pads 2.8-4.5 m away, under 21.5 deg and tall enough)
     sigma_known: float = 0.15            # m: the pad is known when the position sigma is below this
     descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate
     lost_sigma: float = 0.08             # m: the marker counts as lost above this
@@ -117,7 +121,7 @@ class ControllerConfig:
     max_retries: int = 3
     estimate_timeout: float = 0.3        # s
     takeoff_timeout: float = 10.0
-    search_timeout: float = 60.0
+    search_timeout: float = 90.0          # s: the look, the wide look and three front turns take about 62 s
     approach_timeout: float = 30.0
     align_timeout: float = 20.0
     relocate_timeout: float = 30.0       # two squares and most of a third
@@ -323,7 +327,7 @@ class LandingController:
 
     def _search_stage(self, elapsed: float) -> tuple[str, float, float]:
         """(camera, height, yaw rate) of the search at `elapsed` s: a look ahead where the drone is, the wide look
-        down, then front turns at the low and middle heights, over and over."""
+        down, then front turns at the far, middle and low heights, over and over."""
         c = self.c
         if elapsed < c.search_look_time:
             return 'front', self._altitude or c.search_low_altitude, 0.0
@@ -334,7 +338,7 @@ class LandingController:
                                                                    c.search_wide_yaw_rate)
         stage = c.search_climb_time + self._turn_time(c.search_yaw_rate)
         k, into = divmod(elapsed - wide, stage)
-        height = (c.search_low_altitude, c.search_mid_altitude)[int(k) % 2]
+        height = (c.search_far_altitude, c.search_mid_altitude, c.search_low_altitude)[int(k) % 3]
         return 'front', height, self._stepped(into - c.search_climb_time, c.search_yaw_rate)
 
     def _turn_time(self, rate: float) -> float:

@@ -64,7 +64,7 @@ def test_the_bottom_camera_missing_the_pad_starts_the_relocation_search():
     (Scenario(emergency_at=3.0), 'drone emergency'),
     (Scenario(disconnect=(3.0, 4.0)), 'drone disconnected'),
     (Scenario(battery_drop_at=3.0), 'battery low'),
-    (Scenario(start=(-9.0, 0.0, 0.75), yaw=0.0, duration=75.0), 'search timed out'),
+    (Scenario(start=(-9.0, 0.0, 0.75), yaw=0.0, duration=105.0), 'search timed out'),
 ])
 def test_failures_abort(scenario, reason):
     outcome = simulate(scenario)
