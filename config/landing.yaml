@@ -121,9 +121,9 @@ landing_controller:
     search_step_time: 0.6         # s of turning (34 degrees)
     search_pause_time: 0.5        # s of looking still (a turning camera blurs the marker)
     search_climb_time: 2.5
-    search_far_altitude: 0.8      # m: front-camera turns, far band first (pads 2.8-4 m away)
-    search_mid_altitude: 0.55     # m: pads 1.9-2.8 m away
-    search_low_altitude: 0.35     # m: pads 1.2-1.9 m away (the marker reads 10-15 degrees below the horizon)
+    search_far_altitude: 0.75     # m: front-camera turns, far band first (pads 2.5-4 m away)
+    search_mid_altitude: 0.5      # m: pads 1.6-2.5 m away
+    search_low_altitude: 0.38     # m: pads 1.2-1.8 m away (the marker reads 10-15 degrees below the horizon)
     sigma_known: 0.15
     descend_sigma_max: 0.04
     lost_sigma: 0.08

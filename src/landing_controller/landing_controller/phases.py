@@ -104,9 +104,9 @@ class ControllerConfig:
     # Front-camera heights, far band first (on the way down from the wide look). The indoor camera (blur, gain,
     # noise, 1.5 Mbit/s) reads the marker only about 10-15 degrees below the horizon: higher, the pad is under the
     # view (it ends about 18 degrees down); lower, the marker is too foreshortened to decode.
-    search_far_altitude: float = 0.8     # m: pads about 2.8-4 m away
-    search_mid_altitude: float = 0.55    # m: pads about 1.9-2.8 m away
-    search_low_altitude: float = 0.35    # m: pads about 1.2-1.9 m away (nearer ones: the wide look down)
+    search_far_altitude: float = 0.75    # m: pads about 2.5-4 m away
+    search_mid_altitude: float = 0.5     # m: pads about 1.6-2.5 m away
+    search_low_altitude: float = 0.38    # m: pads about 1.2-1.8 m away (nearer ones: the wide look down)
     search_kp_z: float = 0.6             # 1/s: height gain while searching (no overshoot on the way down from high)
     sigma_known: float = 0.15            # m: the pad is known when the position sigma is below this
     descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate
