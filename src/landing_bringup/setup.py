@@ -28,6 +28,7 @@ setup(
             'bench_driver = landing_bringup.bench_driver:main',
             'bench_sim = landing_bringup.bench_sim:main',
             'bench_replay = landing_bringup.bench_replay:main',
+            'bench_search_view = landing_bringup.bench_search_view:main',
         ],
     },
 )

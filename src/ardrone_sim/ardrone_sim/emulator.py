@@ -394,11 +394,16 @@ class DroneEmulator:
             self._stop.wait(period)
 
     def _encoder(self, width: int, height: int):
-        codec = av.CodecContext.create('libx264', 'w')
-        codec.width, codec.height, codec.pix_fmt = width, height, 'yuv420p'
-        codec.framerate = int(round(self.config.video_fps))
-        codec.options = {'preset': 'ultrafast', 'tune': 'zerolatency', 'g': str(int(self.config.video_fps)),
-                         'bframes': '0'}
-        if self.config.video_bitrate > 0:
-            codec.bit_rate = 1000 * self.config.video_bitrate
-        return codec
+        return h264_encoder(width, height, self.config.video_fps, self.config.video_bitrate)
+
+
+def h264_encoder(width: int, height: int, fps: float, bitrate: int = 0):
+    """libx264 as the emulated drone streams: no B-frames, an IDR every second, at bitrate kbit/s (0: libx264's
+    default quality)."""
+    codec = av.CodecContext.create('libx264', 'w')
+    codec.width, codec.height, codec.pix_fmt = width, height, 'yuv420p'
+    codec.framerate = int(round(fps))
+    codec.options = {'preset': 'ultrafast', 'tune': 'zerolatency', 'g': str(int(fps)), 'bframes': '0'}
+    if bitrate > 0:
+        codec.bit_rate = 1000 * bitrate
+    return codec

@@ -1,0 +1,117 @@
+"""Where the front camera reads the marker: the detection rate of aruco_pose on the simulator's 720p front view, by
+height and distance, through the scenario's camera (motion blur, gain, noise, H.264 at its bitrate, the real lens).
+
+The controller's search heights (search_far/mid/low_altitude in config/landing.yaml) come from this table: each
+height reads the marker only in a band of distances, where the pad is 10-15 degrees below the horizon (higher up the
+pad is under the view, lower down the marker is too foreshortened to decode).
+
+  ros2 run landing_bringup bench_search_view [--scenario config/sim/indoor.yaml] [--out runs/bench_search_view.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import av
+import numpy as np
+from ament_index_python.packages import get_package_share_directory
+from ardrone_sim.emulator import h264_encoder
+from ardrone_sim.scenario import ScenarioError, load_scenario
+from ardrone_sim.scene import CameraScene, load_camera, load_pad
+from aruco_pose.detector import MarkerDetector
+
+HEIGHTS = (0.3, 0.38, 0.5, 0.75, 1.0, 1.3)
+DISTANCES = (1.2, 1.6, 2.0, 2.5, 3.0, 3.5, 4.0)
+HD_CODEC = 131  # video:video_codec for 720p
+
+
+def _frames(scene: CameraScene, distance: float, height: float, count: int) -> list[np.ndarray]:
+    """count frames of a still drone `distance` m from the pad at `height`, facing it, each turned 0.02 rad more."""
+    frames = []
+    for k in range(count):
+        state = SimpleNamespace(position=np.array([-distance, 0.0, height]), phi=0.0, theta=0.0, psi=0.02 * k,
+                                velocity=np.zeros(3), phi_rate=0.0, theta_rate=0.0, yaw_rate=0.0)
+        frames.append(scene(0, state))
+    return frames
+
+
+def _through_h264(frames: list[np.ndarray], fps: float, bitrate: int) -> list[np.ndarray]:
+    """The frames as the driver gets them: encoded as the simulator encodes them, decoded by PyAV, grey."""
+    encoder = h264_encoder(frames[0].shape[1], frames[0].shape[0], fps, bitrate)
+    decoder = av.CodecContext.create('h264', 'r')
+    grey = []
+    for image in frames + [None]:
+        packets = encoder.encode(None if image is None else av.VideoFrame.from_ndarray(image, format='rgb24'))
+        for packet in packets:
+            grey += [f.to_ndarray(format='gray') for f in decoder.decode(packet)]
+    return grey
+
+
+def measure(scenario_path: str, heights, distances, count: int) -> dict:
+    """Detection counts per gain (the two ends of the scenario's band), height and distance."""
+    share = Path(get_package_share_directory('ardrone_sim'))
+    sc = load_scenario(scenario_path)
+    pad = load_pad(Path(sc.pad) if Path(sc.pad).is_absolute() else share / 'pads' / sc.pad)
+    front, bottom = load_camera(share / 'camera' / 'ardrone_front.yaml'), load_camera(share / 'camera' /
+                                                                                       'ardrone_bottom.yaml')
+    hd = load_camera(share / 'camera' / 'ardrone_front.yaml', 2.0)
+    detector = MarkerDetector('DICT_ARUCO_ORIGINAL')
+    table = {}
+    for gain in sorted(set(sc.gain_range)):
+        for height in heights:
+            for distance in distances:
+                scene = CameraScene(pad, front, bottom, noise=sc.image_noise, seed=sc.seed, front_hd=hd,
+                                    codec=lambda: HD_CODEC, exposure=sc.exposure, gain_range=(gain, gain))
+                images = _frames(scene, distance, height, count)
+                if sc.video_bitrate > 0:
+                    images = _through_h264(images, sc.video_fps, sc.video_bitrate)
+                else:
+                    images = [image[..., 0] for image in images]
+                found = 0
+                for image in images:
+                    detector.reset()
+                    found += len(detector.detect(image, hd.K, hd.D)) > 0
+                table[f'{gain}/{height}/{distance}'] = {'gain': gain, 'height_m': height, 'distance_m': distance,
+                                                        'frames': len(images), 'detected': found}
+    return table
+
+
+def print_table(table: dict, heights, distances) -> None:
+    print('detected / frames, at each end of the gain band; columns: distance from the pad (m)')
+    print('height m  ' + ''.join(f'{d:>12.1f}' for d in distances))
+    gains = sorted({row['gain'] for row in table.values()})
+    for height in heights:
+        cells = []
+        for distance in distances:
+            rows = [table[f'{g}/{height}/{distance}'] for g in gains]
+            cells.append(' '.join(f"{r['detected']}/{r['frames']}" for r in rows))
+        print(f'{height:<10.2f}' + ''.join(f'{c:>12}' for c in cells))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--scenario', default=str(Path(get_package_share_directory('ardrone_sim')) / 'sim' /
+                                                  'indoor.yaml'))
+    parser.add_argument('--heights', type=float, nargs='+', default=HEIGHTS)
+    parser.add_argument('--distances', type=float, nargs='+', default=DISTANCES)
+    parser.add_argument('--frames', type=int, default=8, help='frames per cell')
+    parser.add_argument('--out', default='runs/bench_search_view.json')
+    args = parser.parse_args(argv)
+    try:
+        table = measure(args.scenario, args.heights, args.distances, args.frames)
+    except (ScenarioError, OSError) as exc:
+        print(f'bench_search_view: {exc}', file=sys.stderr)
+        return 2
+    print_table(table, args.heights, args.distances)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({'scenario': args.scenario, 'cells': list(table.values())}, indent=1))
+    print(f'written {out}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
