@@ -53,7 +53,7 @@ def random_scenario(k: int, room: dict) -> Scenario:
         occlusions.append((start, start + rng.uniform(0.3, 2.0)))
     return Scenario(start=(r * math.cos(bearing), r * math.sin(bearing), rng.uniform(0.5, 1.2)),
                     yaw=rng.uniform(-math.pi, math.pi), occlusions=occlusions,
-                    drift_rate=rng.uniform(0.005, 0.03), latency=rng.uniform(0.02, 0.08), duration=75.0, seed=k,
+                    drift_rate=rng.uniform(0.005, 0.03), latency=rng.uniform(0.02, 0.08), duration=120.0, seed=k,
                     **_room(room, rng))
 
 
