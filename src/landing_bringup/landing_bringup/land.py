@@ -97,9 +97,8 @@ class Monitor:
 
     def _vision(self, msg: PoseStamped) -> None:
         """Recorded at the image's capture time, not its (75-200 ms later) arrival."""
-        age = (self.node.get_clock().now() - Time.from_msg(msg.header.stamp)).nanoseconds * 1e-9
         p = msg.pose.position
-        self.series['vision'].append((self.now() - age, p.x, p.y, p.z))
+        self.series['vision'].append((self._at_stamp(msg.header), p.x, p.y, p.z))
 
     def _odometry(self, key: str, msg: Odometry) -> None:
         """Position, then yaw, body velocity (x, y) and the position sigma (x), for the report; at the message's
@@ -107,8 +106,11 @@ class Monitor:
         p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
         yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
         sigma = math.sqrt(max(msg.pose.covariance[0], 0.0)) if math.isfinite(msg.pose.covariance[0]) else None
-        age = (self.node.get_clock().now() - Time.from_msg(msg.header.stamp)).nanoseconds * 1e-9
-        self.series[key].append((self.now() - age, p.x, p.y, p.z, yaw, v.x, v.y, sigma))
+        self.series[key].append((self._at_stamp(msg.header), p.x, p.y, p.z, yaw, v.x, v.y, sigma))
+
+    def _at_stamp(self, header) -> float:
+        """A message's stamp on this monitor's time axis (now, less how old the message is)."""
+        return self.now() - (self.node.get_clock().now() - Time.from_msg(header.stamp)).nanoseconds * 1e-9
 
     def wait_for_truth(self, after: float, seconds: float = 3.0) -> None:
         """Spin until the simulator's truth is in up to `after` (so the landing error is where the drone was then,
