@@ -68,6 +68,7 @@ landing_ekf:
     delay_noise: 0.002            # s/sqrt(s)
     gate_probability: 0.95        # Mahalanobis gate (chi-square)
     max_rejections: 5             # then accept anyway: a real jump is not locked out
+    attitude_max_age: 0.5         # s: landing/odom uses the newest IMU attitude this old at most, else none is sent
     max_future: 0.2               # s: stamps further ahead than this are rejected
     use_imu_acceleration: true
     attitude_variance: 0.0001     # rad^2, roll and pitch in the published pose

@@ -50,6 +50,8 @@ class FilterConfig:
     initial_velocity_sigma: float = 0.5
     initial_bias_sigma: float = 0.1
     imu_max_gap: float = 0.1            # s: an IMU sample further than this from a step is not used
+    attitude_max_age: float = 0.5       # s: the estimate's attitude is the newest sample at most this old (under
+                                        # load the IMU reaches the filter up to 0.35 s late)
 
 
 @dataclass
@@ -172,11 +174,22 @@ class LandingFilter:
         x, P = self.ekf.x.copy(), self.ekf.P.copy()
         if t > self.t:
             x, P = self._predicted(x, P, self.t, t)
-        return Estimate(t, x, P, self.attitude_at(t))
+        return Estimate(t, x, P, self._latest_attitude(t))
 
     def attitude_at(self, t: float) -> Attitude | None:
         sample = self._imu_near(t)
         return None if sample is None else sample.attitude
+
+    def _latest_attitude(self, t: float) -> Attitude | None:
+        """The attitude at t, or else the newest one before it no older than attitude_max_age: the estimate's yaw
+        is the IMU's plus the offset, so without an attitude it has none."""
+        near = self.attitude_at(t)
+        if near is not None:
+            return near
+        i = bisect.bisect(self._imu_t, t) - 1
+        if i >= 0 and t - self._imu_t[i] <= self.config.attitude_max_age:
+            return self._imu[i].attitude
+        return None
 
     # Internals ----------------------------------------------------------------------------------------------------
 

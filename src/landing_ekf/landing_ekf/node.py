@@ -47,6 +47,8 @@ FILTER_PARAMETERS = {  # name: (description, range)
     'delay_noise': ('random walk of the vision delay, s/sqrt(s)', (0.0, 1.0)),
     'gate_probability': ('chi-square probability of the Mahalanobis gate', (0.5, 0.99999)),
     'max_rejections': ('rejections in a row before a measurement is accepted anyway', (1, 1000)),
+    'attitude_max_age': ('oldest IMU attitude the published estimate may use (none: nothing published), s',
+                         (0.01, 5.0)),
 }
 
 
@@ -213,7 +215,9 @@ class LandingEkfNode(Node):
         est = self.filter.estimate(now)
         if est is None:
             return
-        att = est.attitude or Attitude(0.0, 0.0, 0.0)
+        att = est.attitude
+        if att is None:  # the yaw would be the offset alone, off by the IMU's yaw: better no estimate (hover)
+            return self._reject(f'no IMU attitude for {self.p["attitude_max_age"]} s: landing/odom not published')
         yaw = model.wrap(att.yaw + est.x[model.O])
         R = model.rotation(att.roll, att.pitch, yaw)
         msg = Odometry()

@@ -188,6 +188,16 @@ def test_bad_messages_are_rejected_counted_and_survived(graph):
     assert _wait(lambda: node.filter.attitude_at(stamp) is not None, lambda: pubs['imu'].publish(_level(stamp)))
     pubs['vision'].publish(pose(stamp=stamp))
     assert _wait(lambda: node.filter.initialised)
+    # No IMU since: once its attitude is older than attitude_max_age the heading is unknown and nothing goes out.
+    odom = []
+    peer.create_subscription(Odometry, 'landing/odom', odom.append, 10)
+
+    def stale():
+        return sum(n for k, n in node.counters.items() if k.startswith('no IMU attitude'))
+    assert _wait(lambda: stale() > 0)
+    published, ticks = len(odom), stale()
+    assert _wait(lambda: stale() >= ticks + 10)  # ten more publish ticks without an attitude
+    assert len(odom) <= published + 1  # one may have been on its way
 
 
 def test_bad_parameters_stop_the_node(graph):
