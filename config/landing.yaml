@@ -117,6 +117,8 @@ landing_controller:
     search_wide_altitude: 2.8     # m: then a turn up here with the bottom camera (covers about 1.2 m round)
     search_wide_yaw_rate: 1.0     # rad/s
     search_brake: 1.5             # 1/s: braking on the flow velocity while searching
+    search_hold_kp: 1.0           # 1/s^2: pulling back to where the search began (flow and IMU heading)
+    search_hold_reach: 1.0        # m: the pull grows no further than this far off
     search_kp_z: 0.6              # 1/s: height gain while searching (no overshoot on the way down)
     search_yaw_rate: 1.0          # rad/s: then turns with the front camera; every turn in steps:
     search_step_time: 0.6         # s of turning (34 degrees)

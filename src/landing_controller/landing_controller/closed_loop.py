@@ -135,7 +135,8 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
             altitude = s.position[2] + rng.normal(0, 0.01) if s.position[2] > 0.2 else None  # the sonar
             body = model.body_velocity()
             flow_velocity = np.array([body[0], -body[1]]) + model.flow_error + rng.normal(0, 0.03, 2)
-            decision = controller.step(t, estimate, drone_state, battery, altitude, flow_velocity)
+            heading = -s.psi  # the IMU's yaw (its own draw would shift every other noise of the run)
+            decision = controller.step(t, estimate, drone_state, battery, altitude, flow_velocity, heading)
             for action in decision.actions:
                 if action == 'takeoff':
                     takeoff = True

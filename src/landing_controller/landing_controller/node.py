@@ -1,6 +1,6 @@
-"""ROS 2 node: landing/odom, ardrone/state, ardrone/battery, ardrone/sonar, ardrone/velocity -> cmd_vel, ardrone/takeoff,
-ardrone/land, the ardrone/camera service, landing/phase; offers landing/start and landing/abort. All the logic is
-phases.py's."""
+"""ROS 2 node: landing/odom, ardrone/state, ardrone/battery, ardrone/sonar, ardrone/velocity, ardrone/imu -> cmd_vel,
+ardrone/takeoff, ardrone/land, the ardrone/camera service, landing/phase; offers landing/start and landing/abort. All
+the logic is phases.py's."""
 from __future__ import annotations
 
 import dataclasses
@@ -16,7 +16,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.time import Time
 from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import BatteryState, Range
+from sensor_msgs.msg import BatteryState, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
@@ -32,6 +32,7 @@ RANGES = {  # parameter: (low, high); every float and int field of ControllerCon
     'kp_yaw': (0.0, 10.0),
     'search_yaw_rate': (0.05, 3.0), 'search_climb_time': (0.0, 30.0), 'search_look_time': (0.0, 30.0),
     'search_wide_altitude': (0.3, 3.0), 'search_wide_yaw_rate': (0.05, 3.0), 'search_brake': (0.0, 10.0),
+    'search_hold_kp': (0.0, 10.0), 'search_hold_reach': (0.05, 10.0),
     'touchdown_radius': (0.005, 0.5), 'touchdown_speed': (0.005, 1.0), 'touchdown_lead': (0.0, 2.0),
     'touchdown_sigma': (0.001, 1.0), 'centre_timeout': (0.5, 60.0), 'final_descent_rate': (0.05, 1.5),
     'vz_response': (0.05, 5.0), 'response_lag': (0.0, 1.0), 'land_height': (0.0, 1.0), 'switch_speed': (0.05, 3.0), 'slow_distance': (0.0, 5.0),
@@ -77,6 +78,7 @@ class LandingControllerNode(Node):
         self.battery: float | None = None
         self.altitude: float | None = None
         self.flow: np.ndarray | None = None
+        self.heading: float | None = None
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self.takeoff_pub = self.create_publisher(Empty, 'ardrone/takeoff', 10)
         self.land_pub = self.create_publisher(Empty, 'ardrone/land', 10)
@@ -87,6 +89,7 @@ class LandingControllerNode(Node):
         self.create_subscription(BatteryState, 'ardrone/battery', self.on_battery, 10)
         self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, qos_profile_sensor_data)
         self.create_subscription(TwistStamped, 'ardrone/velocity', self.on_velocity, qos_profile_sensor_data)
+        self.create_subscription(Imu, 'ardrone/imu', self.on_imu, qos_profile_sensor_data)
         self.create_service(Trigger, 'landing/start', self.on_start)
         self.create_service(Trigger, 'landing/abort', self.on_abort)
         self.create_timer(1.0 / self.get_parameter('rate').value, self.tick)
@@ -139,6 +142,12 @@ class LandingControllerNode(Node):
         v = msg.twist.linear
         self.flow = np.array([v.x, v.y]) if math.isfinite(v.x) and math.isfinite(v.y) else None
 
+    def on_imu(self, msg: Imu) -> None:
+        """The drone's heading (the IMU's yaw), to hold position on the flow while searching."""
+        q = msg.orientation
+        self.heading = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)) if all(
+            math.isfinite(v) for v in (q.x, q.y, q.z, q.w)) and msg.orientation_covariance[0] >= 0 else None
+
     def on_start(self, _request, response):
         response.success = self.controller.start()
         response.message = 'landing started' if response.success else f'busy: {self.controller.phase}'
@@ -151,7 +160,8 @@ class LandingControllerNode(Node):
 
     def tick(self) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
-        decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude, self.flow)
+        decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude, self.flow,
+                                        self.heading)
         for action in decision.actions:
             if action == 'takeoff':
                 self.takeoff_pub.publish(Empty())

@@ -7,8 +7,9 @@
 - search: the marker was never seen. A look ahead with the front camera (`search_look_time`), then over where the
   drone is: a climb to `search_wide_altitude`, turning with the bottom camera, whose footprint then covers the
   floor within about a metre all round; then a full turn with the front camera at each of three heights (far,
-  middle, low: each sees the marker in its own band of distances); until the filter has a pad. The drone brakes on
-  its own flow velocity all the while.
+  middle, low: each sees the marker in its own band of distances); until the filter has a pad. The drone holds
+  where the search began all the while, on its flow velocity turned by the IMU's heading (dead reckoning: the
+  wind cannot push it away, only the flow's bias can, a few centimetres a second).
 - approach: front camera; fly to a point above the pad at the approach height, facing it, slowing down towards the
   switch distance so the bottom camera picks the pad up without overshooting it.
 - align: bottom camera; fly over the pad and hold there (coming down from a search height no faster than the pad
@@ -100,6 +101,8 @@ class ControllerConfig:
     search_wide_altitude: float = 2.8    # m: then the bottom camera from here (footprint about 1.2 m round)
     search_wide_yaw_rate: float = 1.0    # rad/s, turning there in the same steps
     search_brake: float = 1.5            # 1/s: braking on the flow velocity while searching
+    search_hold_kp: float = 1.0          # 1/s^2: pulling back to where the search began (damped by search_brake)
+    search_hold_reach: float = 1.0       # m: the pull grows no further than this far off (no dash back)
     search_climb_time: float = 2.5       # s to reach the next search height
     # Front-camera heights, far band first (on the way down from the wide look). The indoor camera (blur, gain,
     # noise, 1.5 Mbit/s) reads the marker only about 10-15 degrees below the horizon: higher, the pad is under the
@@ -174,6 +177,8 @@ class LandingController:
         self._camera = 'front'
         self._altitude: float | None = None
         self._flow: np.ndarray | None = None
+        self._heading: float | None = None
+        self._search_offset = np.zeros(2)  # m, dead-reckoned from where the search began, in the IMU's yaw frame
         self._centring_since: float | None = None
         self._land_sent_at: float | None = None
         self._gate_failures = 0
@@ -195,11 +200,12 @@ class LandingController:
 
     def step(self, t: float, estimate: Estimate | None, drone_state: str | None,
              battery: float | None = None, altitude: float | None = None,
-             flow_velocity: np.ndarray | None = None) -> Decision:
-        """One control tick; altitude is the sonar's (m) and flow_velocity the drone's own (body forward and left,
-        m/s), both used only while searching (no estimate yet)."""
+             flow_velocity: np.ndarray | None = None, heading: float | None = None) -> Decision:
+        """One control tick; altitude is the sonar's (m), flow_velocity the drone's own (body forward and left,
+        m/s) and heading the IMU's yaw (rad, its zero anywhere), all used only while searching (no estimate yet)."""
         self._altitude = altitude
         self._flow = None if flow_velocity is None else np.asarray(flow_velocity, float)[:2]
+        self._heading = heading
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
         self._dt = dt
@@ -265,6 +271,8 @@ class LandingController:
             self._actions.append('land' if self.c.failsafe == 'land' else 'hover')
         if phase == 'takeoff':
             self._actions.append('takeoff')
+        if phase == 'search':
+            self._search_offset = np.zeros(2)
         if phase == 'search' or (phase == 'approach' and self._camera != 'front'):  # search: whatever the stream shows
             self._actions.append('camera_front')
             self._camera = 'front'
@@ -319,11 +327,26 @@ class LandingController:
         if self._altitude is not None:  # gently: a climb rate that lags its command by a second overshoots
             climb = float(np.clip(self.c.search_kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
                                   self.c.limits.control_vz_max))
-        # Brake on the drone's own flow velocity (body frame): a turning drone is not in hover mode, so nothing else
-        # holds it against the wind.
-        brake = np.zeros(2) if self._flow is None else -self.c.search_brake * self._flow
-        velocity = np.zeros(3) if self._flow is None else np.array([*self._flow, 0.0])
-        return to_command(brake, velocity, 0.0, climb, yaw_rate, self.c.limits)
+        accel, velocity, yaw = self._search_hold()
+        return to_command(accel, velocity, yaw, climb, yaw_rate, self.c.limits)
+
+    def _search_hold(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """(acceleration, velocity, heading) that hold the drone where the search began: a turning drone is not in
+        hover mode, so nothing else holds it against the wind. Without a heading, a brake on the flow alone (in the
+        body frame)."""
+        if self._flow is None:
+            return np.zeros(2), np.zeros(3), 0.0
+        if self._heading is None:
+            return -self.c.search_brake * self._flow, np.array([*self._flow, 0.0]), 0.0
+        c, s = math.cos(self._heading), math.sin(self._heading)
+        velocity = np.array([c * self._flow[0] - s * self._flow[1], s * self._flow[0] + c * self._flow[1]])
+        self._search_offset = self._search_offset + velocity * self._dt
+        offset = self._search_offset
+        reach = float(np.linalg.norm(offset))
+        if reach > self.c.search_hold_reach:
+            offset = offset * (self.c.search_hold_reach / reach)
+        accel = -self.c.search_hold_kp * offset - self.c.search_brake * velocity
+        return accel, np.array([*velocity, 0.0]), self._heading
 
     def _search_stage(self, elapsed: float) -> tuple[str, float, float]:
         """(camera, height, yaw rate) of the search at `elapsed` s: a look ahead where the drone is, the wide look

@@ -71,6 +71,15 @@ def test_failures_abort(scenario, reason):
     assert outcome.aborted and reason in outcome.phases[-1][2] and not outcome.landed
 
 
+def test_a_search_that_finds_nothing_holds_its_place_in_the_wind():
+    # The gusty room's wind and gusts, no flow bias: a brake on the flow alone let the drone drift 3 m in 90 s; the
+    # hold on dead reckoning keeps it where it began, and the failsafe lands it there.
+    from ardrone_sim.room import Air
+    outcome = simulate(Scenario(start=(-9.0, 0.0, 0.75), yaw=0.0, duration=105.0, air=Air((0.1, -0.08), 0.2, 1.5)))
+    assert outcome.aborted and 'search timed out' in outcome.phases[-1][2]
+    assert outcome.error == pytest.approx(9.0, abs=0.4)  # where it came down: how far the pad is from there
+
+
 def test_hover_failsafe_and_abort_on_request():
     from landing_controller.phases import Estimate, LandingController
     controller = LandingController(ControllerConfig(failsafe='hover'))
