@@ -258,7 +258,11 @@ class LandingFilter:
     def _process(self, entry: _Entry, first: bool) -> str:
         """Predict to the entry's time and fuse it (gated the first time; as decided then on replays)."""
         self._predict_to(entry.t)
-        att = self.attitude_at(entry.t) or Attitude(0.0, 0.0, 0.0)
+        # The flow is turned by the IMU's yaw and the sonar by its tilt (a zero attitude would turn the flow by the
+        # offset alone); when the IMU is late, by the newest attitude it gave.
+        att = None if entry.kind == 'vision' else self._latest_attitude(entry.t)
+        if att is None and entry.kind != 'vision':
+            return self._tally(f'{entry.kind}_without_imu', first)
         h, H, R = self._measurement(entry, att)
         y = entry.z - h
         if entry.kind == 'vision' and len(y) == 4:
@@ -313,7 +317,7 @@ class LandingFilter:
         self.ekf.update(y + H @ x, lambda _x: H, lambda _x: H @ _x, R)
         self.ekf.x[O] = model.wrap(self.ekf.x[O])
 
-    def _measurement(self, entry: _Entry, att: Attitude):
+    def _measurement(self, entry: _Entry, att: Attitude | None):
         c, x = self.config, self.ekf.x
         if entry.kind == 'vision':
             h, H = model.vision_model(x)

@@ -147,3 +147,15 @@ def test_the_estimate_keeps_the_newest_attitude_while_the_imu_is_late_and_has_no
     late = f.estimate(0.35)
     assert late.attitude is not None and late.yaw == pytest.approx(1.5)  # not the offset alone (0.3)
     assert f.estimate(0.6).attitude is None and f.estimate(0.6).yaw is None
+
+
+def test_the_flow_is_turned_by_the_newest_attitude_and_dropped_without_one():
+    f = LandingFilter(FilterConfig(imu_max_gap=0.1, attitude_max_age=0.5))
+    f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 1.2), None))
+    f.add_vision(0.0, (1.0, 2.0, 0.8), 1.2, np.diag([1e-3] * 3 + [1e-4]))
+    for k in range(1, 9):  # forward at 0.5 m/s, 0.2-0.4 s after the last IMU sample: along the IMU's heading
+        assert f.add_velocity(0.2 + 0.025 * k, (0.5, 0.0, 0.0)) == 'velocity_fused'
+    v = f.estimate(0.4).velocity
+    assert math.atan2(v[1], v[0]) == pytest.approx(1.2, abs=0.05) and np.linalg.norm(v[:2]) > 0.2
+    assert f.add_velocity(0.9, (0.5, 0.0, 0.0)) == 'velocity_without_imu'
+    assert f.add_sonar(0.95, 0.8) == 'sonar_without_imu'
