@@ -26,6 +26,7 @@ ardrone_driver:
     video_port: 5555
     navdata_local_port: 5554      # where navdata arrives here (0 = any free port)
     navdata_full: true            # all options at 200 Hz (false: demo at 15 Hz)
+    navdata_rate: 50.0            # Hz: imu, velocity and sonar published at most this often (0: every packet)
     video: true
     video_codec: 360p             # 360p | 720p (the paper's start needs 720p)
     euler_angle_max: 0.21         # rad, tilt of a full roll/pitch command
@@ -126,7 +127,7 @@ landing_controller:
     search_climb_time: 2.5
     search_far_altitude: 0.75     # m: front-camera turns, far band first (pads 2.5-4 m away)
     search_mid_altitude: 0.5      # m: pads 1.6-2.5 m away
-    search_low_altitude: 0.38     # m: pads 1.2-1.8 m away (the marker reads 10-15 degrees below the horizon)
+    search_low_altitude: 0.3      # m: pads 1.2-1.8 m away (the marker reads 10-15 degrees below the horizon)
     sigma_known: 0.15
     descend_sigma_max: 0.04
     lost_sigma: 0.08

@@ -114,8 +114,9 @@ def test_navdata_becomes_imu_velocity_sonar_battery_with_rep103_signs(graph):
     assert abs(imu.orientation.w) == pytest.approx(1.0, abs=1e-3)
     assert graph.seen['battery'][-1].percentage == pytest.approx(0.9)
     count = len(graph.seen['imu'])
-    time.sleep(1.0)
-    assert len(graph.seen['imu']) - count > 100  # full navdata at about 200 Hz
+    assert graph.wait(lambda: len(graph.seen['imu']) > count + 30)
+    stamps = np.array([Time.from_msg(m.header.stamp).nanoseconds * 1e-9 for m in graph.seen['imu'][count:]])
+    assert np.diff(stamps).min() > 0.015  # at navdata_rate (50 Hz), not each of the 200 packets a second
 
 
 def test_takeoff_cmd_vel_signs_timeout_to_hover_and_land(graph):

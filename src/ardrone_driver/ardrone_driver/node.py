@@ -3,6 +3,7 @@ cmd_vel, takeoff, land, reset and the camera and flat-trim services onto the Con
 DroneLink's threads; the executor only handles messages and a 5 Hz state timer."""
 from __future__ import annotations
 
+import math
 import os
 import time
 
@@ -115,6 +116,7 @@ class ArdroneDriver(Node):
         self.counters = {'navdata': 0, 'frames': 0, 'frames_dropped_switching': 0, 'bad_cmd_vel': 0}
         self._state = ''
         self._last_battery = 0.0
+        self._last_sensors = -math.inf
         self._warned_bad_cmd = 0.0
         self.link = DroneLink(self.controller, p['drone_ip'], p['at_port'], p['navdata_port'], p['video_port'],
                               p['navdata_local_port'], on_navdata=self.on_navdata, on_frame=self.on_frame,
@@ -134,6 +136,9 @@ class ArdroneDriver(Node):
             'video_port': (5555, 'TCP port of the video stream on the drone', (1, 65535)),
             'navdata_local_port': (5554, 'local UDP port navdata arrives on (0 = any free port)', (0, 65535)),
             'navdata_full': (True, 'all navdata options at 200 Hz (false: demo at 15 Hz)', None),
+            'navdata_rate': (50.0, 'ardrone/imu, velocity and sonar published at most this often (as '
+                                   'ardrone_autonomy\'s looprate; 0: every packet, its realtime_navdata), Hz',
+                             (0.0, 1000.0)),
             'video': (True, 'receive and publish the video stream', None),
             'video_codec': ('360p', '360p or 720p H.264 stream', None),
             'euler_angle_max': (0.21, 'largest tilt a full roll/pitch command asks, rad', (0.05, 0.52)),
@@ -253,6 +258,26 @@ class ArdroneDriver(Node):
     def _publish_navdata(self, packet: Navdata) -> None:
         self.counters['navdata'] += 1
         stamp = self.get_clock().now().to_msg()
+        now = time.monotonic()
+        # Every packet updates the state; the sensors go out at navdata_rate: 200 Hz on four topics, each taken by
+        # three nodes, is a core's worth of Python on a laptop that also decodes and detects 720p.
+        if self.p['navdata_rate'] <= 0.0 or now - self._last_sensors >= 0.98 / self.p['navdata_rate']:
+            self._last_sensors = now
+            self._publish_sensors(packet, stamp)
+        else:
+            self.counters['navdata_thinned'] += 1
+        percent, volts = conversions.battery(packet)
+        if percent is not None and now - self._last_battery > 0.2:  # bootstrap packets carry no battery
+            self._last_battery = now
+            b = BatteryState(present=True, power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO,
+                             percentage=percent,
+                             voltage=float('nan') if volts is None else volts)
+            b.header.stamp = stamp
+            self.pub['battery'].publish(b)
+        self._set_state(conversions.state_name(packet))
+
+    def _publish_sensors(self, packet: Navdata, stamp) -> None:
+        """ardrone/imu, ardrone/velocity and ardrone/sonar from one packet, those it has."""
         frame = self.p['base_frame']
         att = conversions.attitude(packet)
         if att is not None:
@@ -284,16 +309,6 @@ class ArdroneDriver(Node):
                       range=float(sonar))
             r.header.stamp, r.header.frame_id = stamp, frame
             self.pub['sonar'].publish(r)
-        now = time.monotonic()
-        percent, volts = conversions.battery(packet)
-        if percent is not None and now - self._last_battery > 0.2:  # bootstrap packets carry no battery
-            self._last_battery = now
-            b = BatteryState(present=True, power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO,
-                             percentage=percent,
-                             voltage=float('nan') if volts is None else volts)
-            b.header.stamp = stamp
-            self.pub['battery'].publish(b)
-        self._set_state(conversions.state_name(packet))
 
     def on_frame(self, frame: DecodedFrame, received: float) -> None:
         try:

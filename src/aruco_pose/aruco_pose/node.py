@@ -65,8 +65,9 @@ class ArucoPoseNode(Node):
         # Only the newest image: on a busy machine a queue of them would hand the filter fixes ever further behind.
         latest = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.create_subscription(Image, 'ardrone/image_raw', self.on_image, latest)
-        # A second of IMU samples deep: they wait while an image is being analysed instead of being lost.
-        imu = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200, reliability=ReliabilityPolicy.BEST_EFFORT)
+        # A second of IMU samples deep (at the driver's 50 Hz): they wait while an image is being analysed instead
+        # of being lost.
+        imu = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.create_subscription(Imu, 'ardrone/imu', self.on_imu, imu)
         self.create_timer(5.0, lambda: self.get_logger().info(
             f'counters: {self.counters}, edge fits replaced by cornerSubPix: {self.estimator.detector.edge_fallbacks}'))

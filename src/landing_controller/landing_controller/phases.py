@@ -109,7 +109,7 @@ class ControllerConfig:
     # view (it ends about 18 degrees down); lower, the marker is too foreshortened to decode.
     search_far_altitude: float = 0.75    # m: pads about 2.5-4 m away
     search_mid_altitude: float = 0.5     # m: pads about 1.6-2.5 m away
-    search_low_altitude: float = 0.38    # m: pads about 1.2-1.8 m away (nearer ones: the wide look down)
+    search_low_altitude: float = 0.3     # m: pads about 1.2-1.8 m away (nearer ones: the wide look down)
     search_kp_z: float = 0.6             # 1/s: height gain while searching (no overshoot on the way down from high)
     sigma_known: float = 0.15            # m: the pad is known when the position sigma is below this
     descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate

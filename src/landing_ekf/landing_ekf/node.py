@@ -70,9 +70,10 @@ class LandingEkfNode(Node):
         self._angular = (0.0, 0.0, 0.0)
         self.odom_pub = self.create_publisher(Odometry, 'landing/odom', 10)
         self.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', self.on_vision, 10)
-        # Best effort as the driver publishes, but a second of navdata deep: while a late fix rewinds the filter
-        # (tens of ms on a busy machine) the 200 Hz navdata must wait, not be lost.
-        navdata = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200, reliability=ReliabilityPolicy.BEST_EFFORT)
+        # Best effort as the driver publishes, 0.2 s of navdata deep (at the driver's 50 Hz): while a late fix
+        # rewinds the filter (tens of ms on a busy machine) navdata waits; a deeper queue would, on a machine too
+        # busy to keep up, hand the filter ever older samples (it fell a second behind with one of a second).
+        navdata = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.create_subscription(Imu, 'ardrone/imu', self.on_imu, navdata)
         self.create_subscription(TwistStamped, 'ardrone/velocity', self.on_velocity, navdata)
         self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, navdata)
