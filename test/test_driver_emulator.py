@@ -37,7 +37,8 @@ class Graph:
         self.config = EmulatorConfig(at_port=at, navdata_port=nav, video_port=video, video_fps=15.0)
         self.emulator = DroneEmulator(self.config, _frames).start()
         env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id)}
-        self.log = open(tmp_path / 'driver.log', 'wb')
+        self.log_path = tmp_path / 'driver.log'
+        self.log = open(self.log_path, 'wb')
         self.driver = subprocess.Popen(
             [installed('ardrone_driver', 'ardrone_driver'), '--ros-args', '-p', 'drone_ip:=127.0.0.1',
              '-p', f'at_port:={at}', '-p', f'navdata_port:={nav}', '-p', f'video_port:={video}',
@@ -117,6 +118,8 @@ def test_navdata_becomes_imu_velocity_sonar_battery_with_rep103_signs(graph):
     assert graph.wait(lambda: len(graph.seen['imu']) > count + 30)
     stamps = np.array([Time.from_msg(m.header.stamp).nanoseconds * 1e-9 for m in graph.seen['imu'][count:]])
     assert np.diff(stamps).min() > 0.015  # at navdata_rate (50 Hz), not each of the 200 packets a second
+    graph.log.flush()
+    assert 'not published' not in (graph.log_path).read_text()  # the packets between are counted, not failed
 
 
 def test_takeoff_cmd_vel_signs_timeout_to_hover_and_land(graph):

@@ -113,7 +113,8 @@ class ArdroneDriver(Node):
         self.create_subscription(Empty, 'ardrone/reset', self.on_reset, 10)
         self.create_service(SetBool, 'ardrone/camera', self.on_camera)
         self.create_service(Trigger, 'ardrone/flat_trim', self.on_flat_trim)
-        self.counters = {'navdata': 0, 'frames': 0, 'frames_dropped_switching': 0, 'bad_cmd_vel': 0}
+        self.counters = {'navdata': 0, 'navdata_thinned': 0, 'frames': 0, 'frames_dropped_switching': 0,
+                         'bad_cmd_vel': 0}
         self._state = ''
         self._last_battery = 0.0
         self._last_sensors = -math.inf

@@ -91,7 +91,8 @@ def run_phase(video: bool, seconds: float, domain_id: int, fps: float) -> dict:
     driver = subprocess.Popen([executable('ardrone_driver', 'ardrone_driver'), '--ros-args',
                                '-p', 'drone_ip:=127.0.0.1', '-p', f'at_port:={at}', '-p', f'navdata_port:={nav}',
                                '-p', f'video_port:={vid}', '-p', f'navdata_local_port:={local}',
-                               '-p', f'video:={"true" if video else "false"}'],
+                               '-p', f'video:={"true" if video else "false"}',
+                               '-p', 'navdata_rate:=0.0'],  # every packet: what the driver can do at 200 Hz
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     saved = dict(os.environ)
     os.environ.update(env)
