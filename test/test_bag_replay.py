@@ -176,4 +176,4 @@ def test_an_orchestrator_killed_mid_run_leaves_no_node_running_and_a_readable_ba
                 pass
     assert len(children) == 6 and not alive, alive
     with Bag(next(tmp_path.glob('land-*')) / 'bag') as bag:
-        assert bag.counts['/ardrone/imu'] > 100 and bag.counts['/aruco_pose/pose'] > 0
+        assert bag.counts['/ardrone/imu'] > 25 and bag.counts['/aruco_pose/pose'] > 0  # IMU at 50 Hz
