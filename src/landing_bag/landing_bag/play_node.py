@@ -12,6 +12,7 @@ import sys
 import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, QoSReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -50,7 +51,17 @@ class Player(Node):
     def _read(self, topic: str, publisher, reader: str | None) -> bool:
         if reader is None:
             return publisher.get_subscription_count() > 0
-        return any(info.node_name == reader for info in self.get_subscriptions_info_by_topic(topic))
+        # Discovered is not yet matched: a reliable message goes only to the readers matched when it is sent.
+        readers = self.get_subscriptions_info_by_topic(topic)
+        return any(info.node_name == reader for info in readers) and \
+            publisher.get_subscription_count() >= len(readers)
+
+    def wait_for_acks(self, timeout: float) -> bool:
+        """Until every reliable reader has acknowledged what was published (at most timeout s): a writer destroyed
+        sooner takes its unacknowledged messages with it."""
+        end = time.monotonic() + timeout
+        return all(p.wait_for_all_acked(Duration(seconds=max(0.0, end - time.monotonic())))
+                   for p in self.pubs.values())
 
 
 def play(node: Player, bag: Bag, start: float, rate: float, stopping: list) -> int:
@@ -119,6 +130,8 @@ def main(argv=None) -> int:
         began = time.monotonic()
         count = play(node, bag, args.start, args.rate, stopping)
         elapsed = time.monotonic() - began
+        if not stopping and not node.wait_for_acks(10.0):
+            print('play: some readers did not acknowledge every message within 10 s', flush=True)
         print(f'play: {count} messages of {args.bag} in {elapsed:.1f} s'
               + (' (interrupted)' if stopping else ''), flush=True)
     except BagError as exc:
