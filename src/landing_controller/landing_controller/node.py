@@ -65,7 +65,12 @@ def estimate_from_odometry(msg: Odometry) -> Estimate | None:
                   [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
     sigma = float(math.sqrt(max(np.linalg.eigvalsh(cov[0:2, 0:2]).max(), 0.0)))
     return Estimate(Time.from_msg(msg.header.stamp).nanoseconds * 1e-9, np.array([p.x, p.y, p.z]),
-                    R @ np.array([v.x, v.y, v.z]), math.atan2(R[1, 0], R[0, 0]), sigma)
+                    R @ np.array([v.x, v.y, v.z]), yaw_of(q), sigma)
+
+
+def yaw_of(q) -> float:
+    """The yaw (about z, REP-103) of a unit quaternion message."""
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
 
 
 class LandingControllerNode(Node):
@@ -145,8 +150,8 @@ class LandingControllerNode(Node):
     def on_imu(self, msg: Imu) -> None:
         """The drone's heading (the IMU's yaw), to hold position on the flow while searching."""
         q = msg.orientation
-        self.heading = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)) if all(
-            math.isfinite(v) for v in (q.x, q.y, q.z, q.w)) and msg.orientation_covariance[0] >= 0 else None
+        known = all(math.isfinite(v) for v in (q.x, q.y, q.z, q.w)) and msg.orientation_covariance[0] >= 0
+        self.heading = yaw_of(q) if known else None
 
     def on_start(self, _request, response):
         response.success = self.controller.start()

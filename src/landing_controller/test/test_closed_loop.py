@@ -72,7 +72,7 @@ def test_failures_abort(scenario, reason):
 
 
 def test_a_search_that_finds_nothing_holds_its_place_in_the_wind():
-    # The gusty room's wind and gusts, no flow bias: a brake on the flow alone let the drone drift 3 m in 90 s; the
+    # The gusty room's wind and gusts, no flow bias: a brake on the flow alone let the drone drift 4.4 m in 90 s; the
     # hold on dead reckoning keeps it where it began, and the failsafe lands it there.
     from ardrone_sim.room import Air
     outcome = simulate(Scenario(start=(-9.0, 0.0, 0.75), yaw=0.0, duration=105.0, air=Air((0.1, -0.08), 0.2, 1.5)))

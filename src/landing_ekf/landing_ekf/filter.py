@@ -51,7 +51,7 @@ class FilterConfig:
     initial_bias_sigma: float = 0.1
     imu_max_gap: float = 0.1            # s: an IMU sample further than this from a step is not used
     attitude_max_age: float = 0.5       # s: the estimate's attitude is the newest sample at most this old (under
-                                        # load the IMU reaches the filter up to 0.35 s late)
+                                        # load the IMU reached the filter up to 0.45 s late)
 
 
 @dataclass

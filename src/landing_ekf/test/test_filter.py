@@ -139,7 +139,7 @@ def test_measurements_fused_again_after_a_late_fix_are_counted_once():
 
 
 def test_the_estimate_keeps_the_newest_attitude_while_the_imu_is_late_and_has_none_after():
-    # Under load the IMU reaches the filter up to 0.35 s late; its yaw is what turns the offset into a heading.
+    # Under load the IMU reached the filter up to 0.45 s late; its yaw is what turns the offset into a heading.
     f = LandingFilter(FilterConfig(imu_max_gap=0.1, attitude_max_age=0.5))
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 1.2), np.array([0.0, 0.0, model.G])))
     f.add_vision(0.01, (1.0, 2.0, 0.8), 1.5, np.diag([1e-3] * 3 + [1e-3]))
