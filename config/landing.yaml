@@ -99,6 +99,8 @@ landing_controller:
     vz_response: 0.8              # s: the drone's climb rate follows its command with this time constant
     response_lag: 0.12            # s: its tilt follows the command this late (odometry is led over it)
     land_height: 0.09             # m: the land command (the skids about 4 cm up)
+    land_lead: 0.15               # s: that height led by the descent rate (the command's way to the drone, and
+                                  # the dead-reckoned height under the sonar's 0.2 m: 50 ms of margin was too little)
     approach_speed: 0.9
     switch_speed: 0.3             # m/s at the switch distance: the bottom camera picks the pad up without overshoot
     slow_distance: 1.0            # m before the switch distance over which the approach slows down

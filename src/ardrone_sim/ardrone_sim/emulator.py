@@ -31,7 +31,7 @@ from ardrone_driver.navdata import encode
 from ardrone_driver.video import pack_frame
 
 from .disturbances import Disturbances
-from .motion import Dynamics, Limits, MotionModel
+from .motion import BASE_LINK_HEIGHT, Dynamics, Limits, MotionModel
 from .room import Air, Banded, FlowError, Gusts
 
 FLY, VIDEO, CONTROL, COMMAND_ACK, NAVDATA_DEMO, BOOTSTRAP = 1 << 0, 1 << 1, 1 << 3, 1 << 6, 1 << 10, 1 << 11
@@ -313,7 +313,7 @@ class DroneEmulator:
         now = time.monotonic()
         force = self.model.specific_force() + self._noise.normal(0, self.config.accel_sigma, 3)
         accs = list(force * 1000.0 / 9.80665)  # mg, the drone's body axes
-        sonar = max(0.0, s.position[2] + 0.05 + self._noise.normal(0, self.config.sonar_sigma))  # 5 cm above skids
+        sonar = max(0.0, s.position[2] + BASE_LINK_HEIGHT + self._noise.normal(0, self.config.sonar_sigma))
         if self.config.sonar_dropout > 0.0 and self._noise.random() < self.config.sonar_dropout:
             sonar = 0.0  # no echo
         seconds = int(now) & 0x7FF

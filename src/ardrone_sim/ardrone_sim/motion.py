@@ -17,6 +17,7 @@ import numpy as np
 
 G = 9.80665
 GROUND_EFFECT_TAU = 0.3  # s: how quickly the ground effect's extra thrust brakes a descent
+BASE_LINK_HEIGHT = 0.05  # m: base_link (the cameras, the sonar) above the skids; the model's height is the skids'
 
 
 @dataclass

@@ -14,11 +14,10 @@ from rclpy.node import Node
 from scipy.spatial.transform import Rotation
 
 from .emulator import DroneEmulator, EmulatorConfig
+from .motion import BASE_LINK_HEIGHT
 from .room import Air
 from .scenario import ScenarioError, load_scenario
 from .scene import CameraScene, load_camera, load_pad
-
-CAMERA_HEIGHT = 0.05  # m: base_link (and the cameras) above the skids
 
 
 class SimNode(Node):
@@ -68,7 +67,7 @@ class SimNode(Node):
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id, msg.child_frame_id = 'landing_pad', 'base_link'
         p = msg.pose.pose.position
-        p.x, p.y, p.z = float(position[0]), float(position[1]), float(position[2] + CAMERA_HEIGHT)
+        p.x, p.y, p.z = float(position[0]), float(position[1]), float(position[2] + BASE_LINK_HEIGHT)
         q = Rotation.from_euler('xyz', rpy).as_quat()
         o = msg.pose.pose.orientation
         o.x, o.y, o.z, o.w = (float(v) for v in q)

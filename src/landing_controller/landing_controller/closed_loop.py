@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from ardrone_sim.motion import Dynamics, MotionModel
+from ardrone_sim.motion import BASE_LINK_HEIGHT, Dynamics, MotionModel
 from scipy.spatial.transform import Rotation
 from ardrone_sim.room import Air, FlowError, Gusts
 
@@ -50,7 +50,7 @@ class Outcome:
     error: float | None                # m, touchdown point to the pad centre
     time: float | None                 # s, start to touchdown
     phases: list
-    unsafe: bool                       # touched down more than 0.25 m off, or hit the ground while not landing
+    unsafe: bool                       # touched down more than 0.25 m off, or touched the ground before the land command
     aborted: bool
     max_tilt_command: float
 
@@ -98,14 +98,15 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
     sigma, seen_ever, estimate, lost_for, sigma_seen = 0.5, False, None, 0.0, 0.01
     queue: list[tuple[float, Estimate]] = []
     dt, steps_per_control = 1.0 / physics_rate, int(round(physics_rate / rate))
-    max_tilt, touchdown_t = 0.0, None
+    max_tilt, touchdown_t, land_sent, airborne, early_contact = 0.0, None, False, False, False
     for k in range(int(scenario.duration * physics_rate)):
         t = k * dt
         s = model.state
         if k % steps_per_control == 0:
             # The pad in the body frame, tilt included: pitching up to brake turns the front camera's view up.
             R = Rotation.from_euler('xyz', (s.phi, -s.theta, -s.psi)).as_matrix()
-            rel = -s.position
+            base = s.position + (0.0, 0.0, BASE_LINK_HEIGHT)  # what the filter estimates, and the cameras
+            rel = -base
             rel_body = R.T @ rel
             occluded = any(a <= t < b for a, b in scenario.occlusions)
             visible = not occluded and (front_sees(rel_body - (0.21, 0, 0)) if camera == 'front'
@@ -125,14 +126,14 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
                                   (1.5 * scenario.drift_rate * lost_for) ** 2)
             velocity = s.velocity + rng.normal(0, 0.02, 3)
             if seen_ever:
-                queue.append((t + scenario.latency, Estimate(t, s.position + error, velocity, -s.psi +
+                queue.append((t + scenario.latency, Estimate(t, base + error, velocity, -s.psi +
                                                              rng.normal(0, 0.01), sigma)))
             while queue and queue[0][0] <= t:
                 estimate = queue.pop(0)[1]
             link_down = scenario.disconnect is not None and scenario.disconnect[0] <= t < scenario.disconnect[1]
             drone_state = 'disconnected' if link_down else ('emergency' if s.mode == 'emergency' else s.mode)
             battery = 0.1 if scenario.battery_drop_at is not None and t >= scenario.battery_drop_at else 0.8
-            altitude = s.position[2] + rng.normal(0, 0.01) if s.position[2] > 0.2 else None  # the sonar
+            altitude = base[2] + rng.normal(0, 0.01) if base[2] > 0.2 else None  # the sonar
             body = model.body_velocity()
             flow_velocity = np.array([body[0], -body[1]]) + model.flow_error + rng.normal(0, 0.03, 2)
             heading = -s.psi  # the IMU's yaw (its own draw would shift every other noise of the run)
@@ -141,7 +142,7 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
                 if action == 'takeoff':
                     takeoff = True
                 elif action == 'land':
-                    takeoff = False
+                    takeoff, land_sent = False, True
                 elif action in ('camera_front', 'camera_bottom'):
                     camera = action.split('_')[1]
             cmd = decision.command
@@ -160,10 +161,11 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
         model.step(dt, takeoff, pcmd)
         if was_flying and model.state.mode == 'landed' and touchdown_t is None:
             touchdown_t = t
+        airborne = airborne or model.state.position[2] > 0.2
+        early_contact = early_contact or (airborne and not land_sent and model.state.position[2] < 0.01)
     s = model.state
     landed = controller.phase == 'landed'
     err = float(np.linalg.norm(s.position[:2])) if s.mode == 'landed' else None
-    unsafe = s.mode == 'landed' and controller.phase not in ('landed', 'aborted', 'touchdown') or (
-        landed and err is not None and err > 0.25)
+    unsafe = early_contact or (landed and err is not None and err > 0.25)
     return Outcome(landed, err, touchdown_t, controller.history, bool(unsafe),
                    controller.phase == 'aborted', max_tilt)

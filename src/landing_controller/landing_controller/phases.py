@@ -25,8 +25,8 @@
   `touchdown_radius` and the drone slower than `touchdown_speed`; otherwise it climbs back into view and re-centres;
   not within `centre_timeout` is a retry, and each such retry widens the radius by half (a gusty room).
 - touchdown: down at `final_descent_rate` on the filter (the marker no longer fits the bottom view), holding the
-  position, then at `land_height` the land command; the drone's own manoeuvre has centimetres left to fall (the
-  ground effect makes them uncontrollable).
+  position, then at `land_height` (led by the descent rate over `land_lead`) the land command; the drone's own
+  manoeuvre has centimetres left to fall (the ground effect makes them uncontrollable).
 - aborted: from anywhere, by request or by failure (timeout, too many retries, drone in emergency or disconnected,
   battery low); the failsafe lands in place or hovers.
 
@@ -74,6 +74,8 @@ class ControllerConfig:
     vz_response: float = 0.8             # s: time constant of the drone's climb rate (protocol reference: 0.7-1.25)
     response_lag: float = 0.12           # s: the drone's tilt follows its command (protocol reference: 0.1-0.14)
     land_height: float = 0.09            # m: the land command below (the skids a few centimetres up)
+    land_lead: float = 0.15              # s: the height is led by the descent over this (the command's way to the
+                                         # drone, and the dead-reckoned height below the sonar's 0.2 m)
     touchdown_radius: float = 0.02       # m: the land command only when the manoeuvre will end this close
     touchdown_speed: float = 0.03        # m/s: and the drone is slower than this
     touchdown_lead: float = 0.3          # s: the land manoeuvre's drift is led by the velocity over this time
@@ -478,7 +480,7 @@ class LandingController:
         if drone_state == 'landed':
             self._enter('landed', t, 'the drone reports landed')
             return HOVER
-        if self._land_sent_at is None and (est is None or est.position[2] < self.c.land_height):
+        if self._land_sent_at is None and (est is None or self._height_ahead(est) < self.c.land_height):
             self._actions.append('land')
             self._land_sent_at = t
         if self._land_sent_at is None:  # the hold point's view offset shrinks to nothing on the way down
@@ -493,6 +495,11 @@ class LandingController:
         return HOVER
 
     # Helpers ------------------------------------------------------------------------------------------------------
+
+    def _height_ahead(self, est: Estimate) -> float:
+        """The height land_lead from now, on the descent rate: a land command sent at a height reached after it
+        arrives would find the skids on the floor."""
+        return float(est.position[2] + self.c.land_lead * min(est.velocity[2], 0.0))
 
     def _in_view(self, est: Estimate, height: float) -> np.ndarray:
         """Where to hold so that the pad sits in the middle of the bottom image (which looks a little ahead): low

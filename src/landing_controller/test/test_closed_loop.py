@@ -163,6 +163,17 @@ def test_the_touchdown_gate_passes_a_centred_estimate_and_lands_below_land_heigh
     assert 'land' in controller.step(5.0, low, 'flying').actions
 
 
+def test_the_land_command_leads_a_fast_descent_and_waits_for_a_slow_one():
+    """Above land_height: a descent that will pass it before the command arrives gets the command now."""
+    from landing_controller.phases import Estimate
+    c = _at_the_gate(0.005)[1].c
+    height = c.land_height + 0.5 * c.final_descent_rate * c.land_lead
+    for rate, lands in ((c.final_descent_rate, True), (0.0, False)):
+        controller = _at_the_gate(0.005)[1]
+        falling = Estimate(5.0, np.array([0.0, 0.0, height]), np.array([0.0, 0.0, -rate]), 0.0, 0.02)
+        assert ('land' in controller.step(5.0, falling, 'flying').actions) is lands, rate
+
+
 def test_not_centred_at_the_gate_within_its_timeout_is_a_retry():
     from landing_controller.phases import Estimate, LandingController
     controller = LandingController()
