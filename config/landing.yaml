@@ -137,8 +137,10 @@ landing_controller:
     unseen_sigma: 0.03            # m: a sigma above this in align with the pad in view by the estimate -> relocate
     bottom_view: 0.15             # footprint radius per height: the 130 mm pad whole in the 640x360 bottom view
     view_ahead: 0.055             # m per m of height: the bottom image's centre lies ahead of the camera
-    blind_time: 2.5               # s of dead reckoning in align before relocating
+    blind_time: 4.0               # s of dead reckoning in align before relocating (0.9 m at 0.3 m/s is 3 s)
     relocate_step: 0.25           # m: growth of each relocation square (within the footprint at search_altitude)
+    relocate_look_time: 8.0       # s: relocation first climbs to search_wide_altitude over the pad, looking down
+                                  # and turning in steps (half a turn), then flies the squares
     relocate_leg_time: 2.5        # s per corner
     max_retries: 3
     estimate_timeout: 0.3

@@ -43,7 +43,7 @@ RANGES = {  # parameter: (low, high); every float and int field of ControllerCon
     'sigma_known': (0.01, 5.0),
     'descend_sigma_max': (0.005, 1.0), 'lost_sigma': (0.01, 5.0), 'lost_hold': (0.0, 30.0),
     'unseen_sigma': (0.005, 1.0), 'bottom_view': (0.01, 2.0), 'blind_time': (0.1, 30.0), 'relocate_step': (0.05, 2.0),
-    'relocate_leg_time': (0.5, 30.0),
+    'relocate_leg_time': (0.5, 30.0), 'relocate_look_time': (0.0, 60.0),
     'max_retries': (0, 20), 'estimate_timeout': (0.05, 5.0), 'takeoff_timeout': (1.0, 120.0),
     'search_timeout': (1.0, 600.0), 'approach_timeout': (1.0, 600.0), 'align_timeout': (1.0, 600.0),
     'relocate_timeout': (1.0, 600.0), 'descend_timeout': (1.0, 600.0), 'touchdown_timeout': (0.5, 60.0),

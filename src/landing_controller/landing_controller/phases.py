@@ -16,7 +16,8 @@
   stays in the footprint), yaw along the pad's axes if asked (once the bottom camera sees the pad, not on dead
   reckoning); when the estimate says the bottom camera should see the pad (within `bottom_view` x height of it) but
   its covariance keeps growing (it does not), or after `blind_time` without seeing it, relocate (a retry): climb to
-  the search height over where the pad should be, where the footprint is larger, then fly squares growing around it.
+  the wide look's height over where the pad should be, where the footprint is largest, then fly squares growing
+  around it at the search height.
 - descend: only inside the acceptance radius, only slowly, and only while the estimate is sure; the descent rate is
   scaled by the error and eases to `final_descent_rate` at the cut-off height; outside the retreat radius it climbs
   back to align (a retry). The cut-off height is the touchdown gate: the lowest height where the bottom camera still
@@ -120,8 +121,11 @@ class ControllerConfig:
     unseen_sigma: float = 0.03           # m: above this the filter has had no fix for a while (a fix gives <0.01)
     bottom_view: float = 0.15            # m of footprint radius per m of height where the bottom camera sees a pad
     view_ahead: float = 0.055            # m per m of height: the bottom image's centre lies ahead of the camera
-    blind_time: float = 2.5              # s: align flies to the pad on dead reckoning this long at most
+    blind_time: float = 4.0              # s: align flies to the pad on dead reckoning this long at most (the
+                                         # switch distance at switch_speed is 3 s)
     relocate_step: float = 0.25          # m: how much each relocation square grows
+    relocate_look_time: float = 8.0      # s of the relocation's climb to search_wide_altitude, looking down and
+                                         # turning in steps (half a turn: the footprint's short side behind)
     relocate_leg_time: float = 2.5       # s per corner of the relocation squares
     max_retries: int = 3
     estimate_timeout: float = 0.3        # s
@@ -129,7 +133,7 @@ class ControllerConfig:
     search_timeout: float = 90.0          # s: the look, the wide look and three front turns take about 62 s
     approach_timeout: float = 30.0
     align_timeout: float = 20.0
-    relocate_timeout: float = 30.0       # two squares and most of a third
+    relocate_timeout: float = 30.0       # the look and two squares and most of a third
     descend_timeout: float = 20.0
     touchdown_timeout: float = 6.0
     battery_min: float = 0.15            # fraction: below, land now
@@ -411,7 +415,9 @@ class LandingController:
         # Coming down from a search height: no lower than where the pad stays well inside the footprint.
         keep = 0.0 if est.sigma > self.c.lost_sigma else error / (0.7 * self.c.bottom_view)
         height = max(self.c.approach_altitude, min(est.position[2], keep))
-        return self._fly(est, np.array([0.0, 0.0, height]), yaw)
+        # No faster than switch_speed: the footprint is about 20 cm across at the approach height, and a drone that
+        # crossed it at 0.45 m/s overshot it by 14 cm and was blind again for a second.
+        return self._fly(est, np.array([0.0, 0.0, height]), yaw, speed=self.c.switch_speed)
 
     def _relocate(self, t, est, drone_state):
         if est is not None and est.sigma < self.c.lost_sigma * 0.75:
@@ -419,14 +425,19 @@ class LandingController:
             return HOVER
         if self._timed_out(t, self.c.relocate_timeout) or est is None:
             return HOVER
-        # Climb over where the pad should be (the footprint grows with height), then the corners of squares growing
-        # by relocate_step: a square's side stays within the bottom footprint at the search height, so nothing is
-        # skipped.
-        leg = int((t - self.since) / self.c.relocate_leg_time)
-        ring = 0 if leg == 0 else 1 + (leg - 1) // 4
-        corner = [(0, 0), (1, 1), (-1, 1), (-1, -1), (1, -1)][0 if leg == 0 else 1 + (leg - 1) % 4]
-        size = self.c.relocate_step * ring
-        target = np.array([size * corner[0], size * corner[1], self.c.search_altitude])
+        # Climb over where the pad should be to the wide look's height (the footprint grows with height: a pad the
+        # dead reckoning put 0.4 m off is in view there; on the way up it may be found sooner), then the corners of
+        # squares growing by relocate_step at the search height: a square's side stays within the bottom footprint
+        # there, so nothing is skipped.
+        c = self.c
+        elapsed = t - self.since
+        if elapsed < c.relocate_look_time:  # turning in steps: the footprint reaches 11 degrees behind, 17 ahead
+            return self._fly(est, np.array([0.0, 0.0, c.search_wide_altitude]), None,
+                             yaw_rate=self._stepped(elapsed, c.search_wide_yaw_rate))
+        leg = int((elapsed - c.relocate_look_time) / c.relocate_leg_time)
+        corner = [(1, 1), (-1, 1), (-1, -1), (1, -1)][leg % 4]
+        size = c.relocate_step * (1 + leg // 4)
+        target = np.array([size * corner[0], size * corner[1], c.search_altitude])
         return self._fly(est, target, self._pad_yaw(est))
 
     def _descend(self, t, est, drone_state):
@@ -542,9 +553,9 @@ class LandingController:
         return round(est.yaw / (math.pi / 2)) * (math.pi / 2)  # the nearest of the pad's axes
 
     def _fly(self, est: Estimate, target: np.ndarray, yaw: float | None, climb_rate: float | None = None,
-             speed: float | None = None) -> Command:
-        """PID towards target (landing_pad), facing yaw (None: keep), at climb_rate (None: hold target height), no
-        faster than speed (None: approach_speed)."""
+             speed: float | None = None, yaw_rate: float | None = None) -> Command:
+        """PID towards target (landing_pad), facing yaw (None: keep) or turning at yaw_rate, at climb_rate (None:
+        hold target height), no faster than speed (None: approach_speed)."""
         c = self.c
         error = target[:2] - est.position[:2]
         norm = float(np.linalg.norm(error))
@@ -561,5 +572,6 @@ class LandingController:
         if climb_rate is None:
             climb_rate = float(np.clip(c.kp_z * (target[2] - est.position[2]), -c.limits.control_vz_max,
                                        c.limits.control_vz_max))
-        yaw_rate = 0.0 if yaw is None else c.kp_yaw * math.remainder(yaw - est.yaw, 2 * math.pi)
+        if yaw_rate is None:
+            yaw_rate = 0.0 if yaw is None else c.kp_yaw * math.remainder(yaw - est.yaw, 2 * math.pi)
         return to_command(accel, est.velocity, est.yaw, climb_rate, yaw_rate, c.limits)

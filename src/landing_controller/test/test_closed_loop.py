@@ -97,6 +97,19 @@ def test_hover_failsafe_and_abort_on_request():
     assert stale.step(1.0, estimate, 'flying').command.is_hover  # the estimate is a second old: hover
 
 
+def test_a_relocation_finds_a_pad_the_dead_reckoning_put_40_cm_off():
+    """Blind for 4 s in align with the estimate drifting 0.12 m/s: the climb over where the pad should be sees it."""
+    nominal = simulate(Scenario())
+    align_at = next(t for t, p, _ in nominal.phases if p == 'align')
+    for seed in range(3):
+        outcome = simulate(Scenario(occlusions=[(align_at, align_at + 4.0)], drift_rate=0.12, seed=seed,
+                                    duration=60.0))
+        relocated = [(t, p) for t, p, _ in outcome.phases if p in ('relocate', 'align')]
+        start = next(k for k, (_, p) in enumerate(relocated) if p == 'relocate')
+        found = relocated[start + 1][0] - relocated[start][0]
+        assert found < ControllerConfig().relocate_look_time and outcome.landed and outcome.error < 0.05, found
+
+
 def _align_over_the_pad(sigma_rate):
     """Ticks of align with the estimate 10 cm from the pad (in the bottom view, outside acceptance_radius) and its
     sigma growing at sigma_rate (m/s) from 0.005: the phase after each, and the reason of the last phase change."""
