@@ -49,6 +49,8 @@ class FilterConfig:
     max_rejections: int = 5
     initial_velocity_sigma: float = 0.5
     initial_bias_sigma: float = 0.1
+    initial_scale_sigma: float = 0.05   # fraction: the flow's scale error (its height's error, a few percent)
+    scale_noise: float = 0.002          # 1 / sqrt(s), its random walk
     imu_max_gap: float = 0.1            # s: an IMU sample further than this from a step is not used
     attitude_max_age: float = 0.5       # s: the estimate's attitude is the newest sample at most this old (under
                                         # load the IMU reached the filter up to 0.45 s late)
@@ -211,6 +213,7 @@ class LandingFilter:
         P[O, O] = R[3, 3]
         P[model.V, model.V] = np.eye(3) * c.initial_velocity_sigma ** 2
         P[model.B, model.B] = np.eye(2) * c.initial_bias_sigma ** 2
+        P[model.S, model.S] = c.initial_scale_sigma ** 2
         self.ekf.x[model.D] = c.vision_delay
         P[model.D, model.D] = c.vision_delay_sigma ** 2
         self.ekf.P = P
@@ -341,7 +344,7 @@ class LandingFilter:
         x1, F, Q = model.transition(x, t1 - t0, sample.attitude if sample else None,
                                     sample.force if with_force else None,
                                     c.accel_noise if with_force else c.accel_noise_without_imu, c.offset_noise,
-                                    c.bias_noise, c.delay_noise)
+                                    c.bias_noise, c.delay_noise, c.scale_noise)
         return x1, F @ P @ F.T + Q
 
     def _imu_near(self, t: float) -> ImuSample | None:

@@ -1,5 +1,5 @@
 """Generated flights with exact truth, and the sensor streams an AR.Drone would give along them: IMU attitude and
-specific force (noise), optical-flow velocity (noise and bias), sonar (noise), and vision fixes that arrive late, drop
+specific force (noise), optical-flow velocity (noise, bias and scale error), sonar (noise), and vision fixes that arrive late, drop
 out and now and then jump. For the filter's tests and benchmark; no ROS here."""
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ class SensorConfig:
     flow_rate: float = 200.0
     flow_sigma: float = 0.03            # m/s
     flow_bias: tuple = (0.06, -0.04)    # m/s, body x and y
+    flow_scale: float = 0.0             # fraction: the horizontal flow reads (1 + this) times the velocity
     sonar_rate: float = 25.0
     sonar_sigma: float = 0.01
     vision_rate: float = 15.0
@@ -105,7 +106,8 @@ def sensor_events(trajectory: Trajectory, duration: float, config: SensorConfig,
         events.append(Event(t, t, 'imu', (att, force)))
         if _due(t, config.flow_rate, config.imu_rate):
             heading = rotation(0.0, 0.0, yaw)  # the drone reports its velocity levelled, in its heading frame
-            flow = heading.T @ v + (*config.flow_bias, 0.0) + rng.normal(0, config.flow_sigma, 3)
+            flow = (heading.T @ v) * (1.0 + config.flow_scale, 1.0 + config.flow_scale, 1.0)
+            flow = flow + (*config.flow_bias, 0.0) + rng.normal(0, config.flow_sigma, 3)
             events.append(Event(t, t, 'velocity', (flow,)))
         if _due(t, config.sonar_rate, config.imu_rate):
             events.append(Event(t, t, 'sonar', (p[2] / (math.cos(roll) * math.cos(pitch)) +

@@ -1,17 +1,19 @@
 """The filter's model, in landing_pad (x, y along the marker, z up).
 
-State (10): position p (3), velocity v (3), yaw offset o (the pad's yaw minus the drone's own IMU yaw, whose zero is
-arbitrary), the optical-flow velocity's bias b (body x and y), and the vision delay d: how much later than the
+State (11): position p (3), velocity v (3), yaw offset o (the pad's yaw minus the drone's own IMU yaw, whose zero is
+arbitrary), the optical-flow velocity's bias b (body x and y), the vision delay d: how much later than the
 capture an image is stamped (the driver maps the drone's video clock to ours assuming the shortest latency, 75 ms;
-the real one is 75-200 ms). Uncorrected, a late stamp makes every fix trail the drone by v d, and fixes taken while
-it speeds up teach the filter a wrong flow bias.
+the real one is 75-200 ms; uncorrected, a late stamp makes every fix trail the drone by v d, and fixes taken while
+it speeds up teach the filter a wrong flow bias), and the flow's scale error s (the drone scales its image motion by
+its sonar height: a height error of a few percent scales the horizontal flow by as much, which over a blind metre
+is centimetres the covariance must allow for).
 
 Prediction over dt: the IMU's specific force f, turned into landing_pad by roll, pitch and (IMU yaw + o), minus
-gravity, is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o, b and d are random walks. Without
+gravity, is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o, b, d and s are random walks. Without
 an accelerometer a = 0 and the velocity noise is larger (constant velocity).
 
 Measurements: vision gives p - v d (where the drone was d before the stamp) and the pad yaw, i.e.
-o = yaw_vision - yaw_imu; the flow velocity is Rz^T v + (b, 0) in
+o = yaw_vision - yaw_imu; the flow velocity is (1 + s) Rz^T v + (b, 0) horizontally (Rz^T v vertically) in
 the heading frame, Rz = Rz(yaw_imu + o) (the drone levels its velocity estimate); the sonar sees
 p_z / (cos roll cos pitch) over a flat floor.
 """
@@ -22,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-P, V, O, B, D = slice(0, 3), slice(3, 6), 6, slice(7, 9), 9
-N = 10
+P, V, O, B, D, S = slice(0, 3), slice(3, 6), 6, slice(7, 9), 9, 10
+N = 11
 G = 9.80665
 
 
@@ -58,7 +60,7 @@ def wrap(angle: float) -> float:
 
 def transition(x: np.ndarray, dt: float, att: Attitude | None, force: np.ndarray | None,
                accel_noise: float, offset_noise: float, bias_noise: float,
-               delay_noise: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               delay_noise: float = 0.0, scale_noise: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Predicted state, its Jacobian F and the process noise Q over dt."""
     F = np.eye(N)
     F[P, V] = np.eye(3) * dt
@@ -81,6 +83,7 @@ def transition(x: np.ndarray, dt: float, att: Attitude | None, force: np.ndarray
     Q[O, O] = offset_noise ** 2 * dt
     Q[B, B] = np.eye(2) * bias_noise ** 2 * dt
     Q[D, D] = delay_noise ** 2 * dt
+    Q[S, S] = scale_noise ** 2 * dt
     return x, F, Q
 
 
@@ -89,12 +92,15 @@ def velocity_model(x: np.ndarray, att: Attitude) -> tuple[np.ndarray, np.ndarray
     z up: turned by yaw only, not tilted), as tum_ardrone and the emulator have it."""
     R = rotation(0.0, 0.0, att.yaw + x[O])
     v = x[V]
-    h = R.T @ v
+    heading = R.T @ v
+    scale = np.array([1.0 + x[S], 1.0 + x[S], 1.0])  # the optical flow is horizontal only
+    h = scale * heading
     h[:2] += x[B]
     H = np.zeros((3, N))
-    H[:, V] = R.T
-    H[:, O] = R.T @ np.array([v[1], -v[0], 0.0])
+    H[:, V] = scale[:, None] * R.T
+    H[:, O] = scale * (R.T @ np.array([v[1], -v[0], 0.0]))
     H[0, 7] = H[1, 8] = 1.0
+    H[0:2, S] = heading[:2]
     return h, H
 
 

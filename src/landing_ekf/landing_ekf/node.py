@@ -35,6 +35,8 @@ FILTER_PARAMETERS = {  # name: (description, range)
     'accel_noise_without_imu': ('acceleration noise without it, m/s^2/sqrt(Hz)', (0.01, 50.0)),
     'offset_noise': ('yaw offset random walk, rad/sqrt(s)', (1e-6, 1.0)),
     'bias_noise': ('flow bias random walk, m/s/sqrt(s)', (1e-6, 1.0)),
+    'initial_scale_sigma': ("the flow's scale error at the start (fraction)", (1e-4, 1.0)),
+    'scale_noise': ("random walk of the flow's scale error, 1/sqrt(s)", (0.0, 1.0)),
     'velocity_noise': ('flow velocity noise (x, y), m/s', (1e-4, 5.0)),
     'vertical_velocity_noise': ('flow velocity noise (z), m/s', (1e-4, 5.0)),
     'sonar_noise': ('sonar noise, m', (1e-4, 1.0)),

@@ -41,6 +41,19 @@ def test_drift_over_two_seconds_at_half_a_metre_per_second():
         assert speed > 0.3 and err[i] < 0.10
 
 
+@pytest.mark.parametrize('scale', [0.05, -0.08])
+def test_the_flow_scale_error_is_learnt_before_a_blind_stretch(scale):
+    """The flow reads a few percent fast or slow (its height's error): the filter learns by how much while it sees the
+    marker, so 2.5 s blind at about 1 m/s drift centimetres, not the 14-16 cm of a filter without the scale state."""
+    trajectory = cruise_flight(speed=0.6)
+    config = SensorConfig(flow_scale=scale, dropouts=[(8.0, 10.5)])
+    estimator = FilterEstimator()
+    a, err = _errors(run(estimator, trajectory, sensor_events(trajectory, 14.0, config, seed=5)))
+    assert estimator.filter.ekf.x[model.S] == pytest.approx(scale, abs=0.015)
+    during = (a['t'] > 8.5) & (a['t'] < 10.5)
+    assert err[during].max() < 0.04 and np.all(err[during] < 3 * a['sigma'][during])
+
+
 def test_outliers_are_rejected_and_a_real_jump_is_followed():
     trajectory = cruise_flight(speed=0.3)
     config = SensorConfig(outliers=[4.0, 8.0])
