@@ -80,6 +80,36 @@ def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recor
     assert _digest(folder / 'bag') == before
 
 
+def test_an_offline_replay_gives_the_same_estimates_every_time_even_beside_a_cpu_hog(recorded, tmp_path):
+    """land --replay --offline: the bag through the cores in this process, in its order: every recorded frame is
+    analysed (none skipped for lack of time), and the estimates are the same bit for bit on an idle and on a busy
+    machine."""
+    folder, _ = recorded
+    before = _digest(folder / 'bag')
+    reports = []
+    for k, hogs in enumerate((0, 2)):
+        burners = [subprocess.Popen(['python3', '-c', 'while True: pass']) for _ in range(hogs)]
+        try:
+            done = _run([installed('landing_bringup', 'land'), '--replay', str(folder / 'bag'), '--offline'],
+                        tmp_path / str(k))
+        finally:
+            for burner in burners:
+                burner.kill()
+                burner.wait()
+        assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+        run = next((tmp_path / str(k)).glob('offline-*'))
+        reports.append(json.loads((run / 'report.json').read_text()))
+    assert (run / 'xyz.png').exists()
+    idle, busy = reports
+    assert idle['series']['odom'] == busy['series']['odom'] and idle['series']['vision'] == busy['series']['vision']
+    summary = idle['summary']
+    assert summary['mode'] == 'offline' and summary['replayed']['frames'] == summary['recorded']['frames']
+    assert summary['replayed']['detections'] >= summary['recorded']['detections']
+    assert summary['replayed']['vision_error_m']['horizontal']['median'] < 0.02
+    assert summary['replayed']['filter_error_m']['horizontal_rmse'] < 0.05
+    assert len(idle['series']['odom']) > 100 and _digest(folder / 'bag') == before
+
+
 def test_a_bag_written_through_rosbags_from_rclpy_messages_replays(tmp_path, domain_id):
     """What `ros2 bag record` writes on Jazzy: CDR from rmw, here an sqlite3 bag of the filter's inputs."""
     source = BagWriter(tmp_path / 'source', 'sqlite3')

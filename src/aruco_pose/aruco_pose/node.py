@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import os
-from collections import deque
 
 import cv2
 import numpy as np
@@ -14,50 +13,23 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from rclpy.time import Time
 from sensor_msgs.msg import CameraInfo, Image, Imu
 
-from .camera import CameraModel
-from .detector import REFINEMENTS
-from .estimator import PadPoseEstimator
-from .frames import BOTTOM_CAMERA_MOUNT, FRONT_CAMERA_MOUNT, quaternion_xyzw, transform
-from .image import ImageError, to_gray
-from .pad import PadError, load_pad
-from .pose import SolverConfig
-
-
-class ParameterError(ValueError):
-    """A parameter the node cannot start with; the message names it."""
+from .frames import quaternion_xyzw
+from .stream import PARAMETERS, ImageStream, ParameterError
 
 
 class ArucoPoseNode(Node):
-    """Thin ROS wrapper around PadPoseEstimator: maps messages and parameters, counts what it drops."""
+    """Thin ROS wrapper around ImageStream: maps parameters and messages onto it, publishes its poses."""
 
     def __init__(self, **kwargs):
         super().__init__('aruco_pose', **kwargs)
         p = self._declare_parameters()
-        try:
-            pad = load_pad(p['pad_file'])
-        except PadError as exc:
-            raise ParameterError(f'parameter pad_file: {exc}') from exc
-        if p['corner_refinement'] not in REFINEMENTS:
-            raise ParameterError(f"parameter corner_refinement: {p['corner_refinement']!r} is not one of "
-                                 f"{', '.join(REFINEMENTS)}")
-        solver = SolverConfig(p['corner_sigma_px'], np.radians(p['imu_tilt_sigma_deg']))
-        self.estimator = PadPoseEstimator(pad, p['corner_refinement'], p['tracking'], solver,
-                                          track_margin=p['track_margin'])
-        self.pad_frame = p['pad_frame']
-        self.use_imu = p['use_imu']
-        self.imu_max_age = p['imu_max_age']
-        self.mounts = {
-            p['front_camera_frame']: transform(p['front_camera_xyz'], p['front_camera_rpy']),
-            p['bottom_camera_frame']: transform(p['bottom_camera_xyz'], p['bottom_camera_rpy']),
-        }
-        self.cameras: dict[str, CameraModel] = {}
-        self.imu: deque[tuple[int, tuple]] = deque(maxlen=400)
-        self.counters = {'images': 0, 'dropped': 0, 'rescaled': 0, 'no_camera_info': 0, 'detected': 0, 'poses': 0}
         self._warned: set[str] = set()
-        self._active_frame = None
+        self.stream = ImageStream.from_parameters(p, self._warn_once)
+        self.estimator = self.stream.estimator
+        self.counters = self.stream.counters
+        self.pad_frame = p['pad_frame']
         self.pose_pub = self.create_publisher(PoseStamped, 'aruco_pose/pose', 10)
         self.cov_pub = self.create_publisher(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', 10)
         self.debug_pub = self.create_publisher(Image, 'aruco_pose/debug_image', 1)
@@ -70,37 +42,20 @@ class ArucoPoseNode(Node):
         imu = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.create_subscription(Imu, 'ardrone/imu', self.on_imu, imu)
         self.create_timer(5.0, lambda: self.get_logger().info(
-            f'counters: {self.counters}, edge fits replaced by cornerSubPix: {self.estimator.detector.edge_fallbacks}'))
+            f'counters: {dict(self.counters)}, '
+            f'edge fits replaced by cornerSubPix: {self.estimator.detector.edge_fallbacks}'))
+        pad = self.estimator.pad
         self.get_logger().info(f'pad {p["pad_file"]}: {pad.dictionary}, markers {[m.id for m in pad.markers]}')
 
     def _declare_parameters(self) -> dict:
         default_pad = os.path.join(get_package_share_directory('aruco_pose'), 'pads', 'paper_130mm.yaml')
-        specs = {
-            'pad_file': (default_pad, 'landing pad YAML (dictionary and markers)', None),
-            'corner_refinement': ('edges', 'edges, none, subpix, contour or apriltag', None),
-            'tracking': (True, 'search a window around the last detection first', None),
-            'track_margin': (0.6, 'tracking window margin, as a fraction of the markers\' extent', (0.05, 5.0)),
-            'corner_sigma_px': (0.3, 'corner noise floor for the covariance, px', (0.01, 20.0)),
-            'use_imu': (True, 'use roll and pitch from ardrone/imu to fix the marker\'s tilt', None),
-            'imu_tilt_sigma_deg': (0.5, 'attitude prior standard deviation, deg', (0.01, 30.0)),
-            'imu_max_age': (0.1, 'largest gap between image and IMU stamps to use the IMU, s', (0.001, 5.0)),
-            'pad_frame': ('landing_pad', 'frame of the published pose', None),
-            'front_camera_frame': ('ardrone_front_optical', 'frame_id of front camera images', None),
-            'bottom_camera_frame': ('ardrone_bottom_optical', 'frame_id of bottom camera images', None),
-            'front_camera_xyz': (list(FRONT_CAMERA_MOUNT[0]), 'front optical frame in base_link, m', None),
-            'front_camera_rpy': (list(FRONT_CAMERA_MOUNT[1]), 'front optical frame in base_link, rad', None),
-            'bottom_camera_xyz': (list(BOTTOM_CAMERA_MOUNT[0]), 'bottom optical frame in base_link, m', None),
-            'bottom_camera_rpy': (list(BOTTOM_CAMERA_MOUNT[1]), 'bottom optical frame in base_link, rad', None),
-        }
+        specs = dict(PARAMETERS, pad_file=(default_pad, PARAMETERS['pad_file'][1], None))
         values = {}
         for name, (default, text, bounds) in specs.items():
             descriptor = ParameterDescriptor(description=text)
             if bounds is not None:
                 descriptor.floating_point_range = [FloatingPointRange(from_value=bounds[0], to_value=bounds[1])]
             values[name] = self.declare_parameter(name, default, descriptor).value
-        for name in ('front_camera_xyz', 'front_camera_rpy', 'bottom_camera_xyz', 'bottom_camera_rpy'):
-            if len(values[name]) != 3 or not np.all(np.isfinite(values[name])):
-                raise ParameterError(f'parameter {name}: expected 3 finite numbers, got {list(values[name])}')
         return values
 
     def _warn_once(self, key: str, text: str) -> None:
@@ -109,73 +64,23 @@ class ArucoPoseNode(Node):
             self.get_logger().warning(text)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
-        try:
-            self.cameras[msg.header.frame_id] = CameraModel.from_fields(
-                msg.header.frame_id, msg.width, msg.height, msg.k, msg.d)
-        except ValueError as exc:
-            self._warn_once('camera_info:' + msg.header.frame_id, f'camera_info rejected: {exc}')
+        self.stream.camera_info(msg)
 
     def on_imu(self, msg: Imu) -> None:
-        if msg.orientation_covariance[0] < 0.0:
-            return  # REP-145: no orientation estimate
-        q = msg.orientation
-        self.imu.append((Time.from_msg(msg.header.stamp).nanoseconds, (q.x, q.y, q.z, q.w)))
-
-    def _imu_at(self, stamp_ns: int):
-        if not self.use_imu or not self.imu:
-            return None
-        t, q = min(self.imu, key=lambda item: abs(item[0] - stamp_ns))
-        return q if abs(t - stamp_ns) <= self.imu_max_age * 1e9 else None
+        self.stream.imu_sample(msg)
 
     def on_image(self, msg: Image) -> None:
         """Estimate and publish; a failure drops this image (counted and logged), never the node."""
-        self.counters['images'] += 1
         try:
-            self._handle_image(msg)
+            handled = self.stream.image(msg)
         except Exception as exc:  # noqa: BLE001 - a callback must not die on one bad frame
             self.counters['dropped'] += 1
             self.get_logger().error(f'image dropped: {type(exc).__name__}: {exc}')
-
-    def _handle_image(self, msg: Image) -> None:
-        frame = msg.header.frame_id
-        camera = self.cameras.get(frame)
-        mount = self.mounts.get(frame)
-        if mount is None:
-            self.counters['dropped'] += 1
-            self._warn_once('frame:' + frame, f'image frame_id {frame!r} is neither camera frame; dropped')
             return
-        if camera is None:
-            self.counters['no_camera_info'] += 1
-            self._warn_once('info:' + frame, f'no camera_info for {frame!r} yet; waiting')
+        if handled is None:
             return
-        try:
-            gray = to_gray(msg.encoding, msg.width, msg.height, msg.step, msg.data)
-        except ImageError as exc:
-            self.counters['dropped'] += 1
-            key = 'encoding:' + msg.encoding if 'encoding' in str(exc) else 'image:' + str(exc)
-            self._warn_once(key, f'image dropped ({self.counters["dropped"]} so far): {exc}')
-            return
-        if (camera.width, camera.height) != gray.shape[::-1]:
-            try:
-                sized = camera.for_image(gray.shape[1], gray.shape[0])
-            except ValueError as exc:
-                self.counters['dropped'] += 1
-                self._warn_once(f'size:{frame}:{gray.shape}', f'image dropped: {exc}')
-                return
-            self.counters['rescaled'] += 1
-            self._warn_once(f'scaled:{frame}:{gray.shape}', f'image {gray.shape[1]}x{gray.shape[0]} with camera_info '
-                                                            f'{camera.width}x{camera.height}: calibration scaled by '
-                                                            f'{sized.width / camera.width:g}')
-            camera = sized
-        if frame != self._active_frame:
-            self.estimator.reset()
-            self._active_frame = frame
-        stamp_ns = Time.from_msg(msg.header.stamp).nanoseconds
-        result = self.estimator.process(gray, camera, mount, self._imu_at(stamp_ns))
-        if len(result.detection):
-            self.counters['detected'] += 1
+        gray, result = handled
         if result.pose is not None:
-            self.counters['poses'] += 1
             self._publish(msg.header.stamp, result.pose)
         if self.debug_pub.get_subscription_count() > 0:
             self._publish_debug(msg, gray, result)

@@ -30,19 +30,23 @@ def read_series(bag: Bag, origin: int | None = None) -> tuple[dict, dict, int]:
     """Series keyed like land's report (times in s from origin, ns, by default the bag's start; estimates at their
     header stamps), the latencies in s (vision: capture -> pose received; odom: stamp -> received), and the number
     of camera frames."""
-    origin = bag.start if origin is None else origin
-    series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': []}
-    latency = {'vision': [], 'odom': []}
+    series, latency = empty_series()
     frames = 0
     for m in bag.messages():
-        if m.topic == IMAGES:
-            frames += 1
-            continue
-        key = TOPICS.get(m.topic)
-        if key is None:
-            continue
-        _add(series, latency, key, m, origin)
+        frames += m.topic == IMAGES
+        add_message(series, latency, m, bag.start if origin is None else origin)
     return series, latency, frames
+
+
+def empty_series() -> tuple[dict, dict]:
+    return {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': []}, {'vision': [], 'odom': []}
+
+
+def add_message(series: dict, latency: dict, m: BagMessage, origin: int) -> None:
+    """One message into the series (and latencies) it belongs to, if any."""
+    key = TOPICS.get(m.topic)
+    if key is not None:
+        _add(series, latency, key, m, origin)
 
 
 def _add(series: dict, latency: dict, key: str, m: BagMessage, start: int) -> None:

@@ -3,7 +3,7 @@ the driver, aruco_pose, landing_ekf, landing_controller) with config/landing.yam
 config/fastdds.xml; waits until each is up; starts the landing; shows the phase and the distance to the pad; stops
 everything at the end, on Ctrl-C, or when a node dies. Every run writes a folder: report.json, plots and the logs,
 and with --record a rosbag2 bag of every topic. --replay BAG plays a recorded bag into aruco_pose and landing_ekf
-instead (replay.py).
+instead, and --replay BAG --offline runs it through their cores in this process (replay.py).
 
 Exit codes: 0 landed (or replayed), 1 aborted or timed out, 2 could not start, 3 a node died, 130 interrupted.
 """
@@ -56,6 +56,9 @@ def parse_args(argv):
     parser.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap', help='bag storage (default mcap)')
     parser.add_argument('--replay', type=Path, default=None, metavar='BAG',
                         help='play BAG into aruco_pose and landing_ekf (use_sim_time) and evaluate their estimates')
+    parser.add_argument('--offline', action='store_true',
+                        help='with --replay: run the bag through aruco_pose\'s and landing_ekf\'s cores in this '
+                             'process, in the bag\'s order (no DDS, no wall clock: the same estimates every time)')
     parser.add_argument('--pad-file', default=None, help='the pad of a replayed bag (default: the paper\'s)')
     parser.add_argument('--rate', type=float, default=1.0, help='replay speed factor')
     parser.add_argument('--start', type=float, default=0.0, help='seconds into the bag to replay from')
@@ -65,6 +68,8 @@ def parse_args(argv):
         parser.error('--rate must be > 0 and --start >= 0')
     if args.replay and args.drone_ip:
         parser.error('--replay and --drone-ip exclude each other')
+    if args.offline and (not args.replay or args.topics):
+        parser.error('--offline needs --replay BAG and replays the sensor inputs (no --topics)')
     return args
 
 
@@ -131,7 +136,7 @@ class Monitor:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    mode = 'replay' if args.replay else 'land'
+    mode = 'offline' if args.offline else 'replay' if args.replay else 'land'
     run_dir = Path(args.runs_dir) / datetime.now().strftime(f'{mode}-%Y%m%d-%H%M%S-%f')
     real = args.drone_ip is not None
     if args.replay:
@@ -179,6 +184,8 @@ def _replay(args, run_dir: Path) -> int:
     except (FileNotFoundError, ValueError) as exc:
         print(f'land: {exc}', file=sys.stderr)
         return 2
+    if args.offline:
+        return replay.run_offline(args, params, pad, run_dir)
     interrupted = []
     signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
     signal.signal(signal.SIGTERM, lambda *_: interrupted.append(True))

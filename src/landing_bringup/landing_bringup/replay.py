@@ -1,6 +1,7 @@
 """The orchestrator's replay mode: a recorded bag played into aruco_pose and landing_ekf alone (no driver, no
 controller), under use_sim_time with the parameters given; their new estimates are recorded and evaluated beside the
-recorded ones and the ground truth, into a run folder like a live run's.
+recorded ones and the ground truth, into a run folder like a live run's. With --offline the bag goes through the two
+nodes' cores in this process instead, in the bag's order and on its clock: deterministic, and as fast as they run.
 
 Exit codes: 0 played and evaluated, 2 the bag or the arguments are unusable, 3 a node died, 130 interrupted.
 """
@@ -10,9 +11,11 @@ import json
 import time
 from pathlib import Path
 
+from aruco_pose.stream import ParameterError
 from landing_bag.bagfile import Bag, BagError, qualified
-from landing_bag.evaluation import IMAGES, evaluate
+from landing_bag.evaluation import IMAGES, evaluate, summarise
 
+from . import offline
 from .plots import write_plots
 from .processes import ProcessGroup, executable
 
@@ -71,6 +74,35 @@ def run(args, params: str, pad: str, run_dir: Path, env: dict, interrupted: list
         write_plots(series, run_dir)
     print(comparison(summary) + f'\n{outcome}\nrun folder: {run_dir}')
     return code
+
+
+def run_offline(args, params: str, pad: str, run_dir: Path) -> int:
+    """The bag through the cores themselves, in its order, without DDS or a wall clock (offline.py): the same bag
+    and parameters give the same estimates on every run, whatever the machine's load."""
+    started = time.perf_counter()
+    try:
+        with Bag(args.replay) as source:
+            recorded, recorded_series = evaluate(Bag(args.replay, [t for t in source.topics if t != IMAGES]),
+                                                 frames=source.counts.get(IMAGES, 0))
+            series, latency, counters = offline.rerun(source, params, pad, start=args.start)
+            frames, duration = _frames(args, source), source.duration - args.start
+    except (BagError, ParameterError) as exc:
+        print(f'land: {exc}')
+        return 2
+    seconds = time.perf_counter() - started
+    replayed = summarise(series, latency, frames)
+    summary = {'mode': 'offline', 'bag': str(args.replay), 'outcome': f'evaluated offline in {seconds:.1f} s',
+               'exit_code': 0, 'recorded': recorded, 'replayed': replayed, 'counters': counters,
+               'seconds': round(seconds, 3), 'faster_than_real_time': round(duration / max(seconds, 1e-9), 1)}
+    series.update(odom_recorded=recorded_series['odom'], vision_recorded=recorded_series['vision'])
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'series': series, 'arguments': vars(args)},
+                                                    default=str))
+    if not args.no_plots:
+        write_plots(series, run_dir)
+    print(comparison(summary) + f"\n{summary['outcome']} ({summary['faster_than_real_time']}x real time)"
+                                f'\nrun folder: {run_dir}')
+    return 0
 
 
 def _frames(args, source: Bag) -> int:

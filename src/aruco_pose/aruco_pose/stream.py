@@ -1,0 +1,138 @@
+"""What aruco_pose does with its input messages, without ROS: calibrations per camera frame, IMU orientations kept
+for the images to come, and each image turned into a pose. The node feeds it live messages; the offline evaluation
+feeds it a bag's, in the bag's order. Messages are taken by their standard field names (rclpy's or rosbags')."""
+from __future__ import annotations
+
+from collections import Counter, deque
+from typing import Callable
+
+import numpy as np
+
+from .camera import CameraModel
+from .detector import REFINEMENTS
+from .estimator import FrameResult, PadPoseEstimator
+from .frames import BOTTOM_CAMERA_MOUNT, FRONT_CAMERA_MOUNT, transform
+from .image import ImageError, to_gray
+from .pad import PadError, load_pad
+from .pose import SolverConfig
+
+
+class ParameterError(ValueError):
+    """A parameter aruco_pose cannot start with; the message names it."""
+
+
+PARAMETERS = {  # name: (default, description, range); pad_file's default is the installed paper pad (the node's)
+    'pad_file': ('', 'landing pad YAML (dictionary and markers)', None),
+    'corner_refinement': ('edges', 'edges, none, subpix, contour or apriltag', None),
+    'tracking': (True, 'search a window around the last detection first', None),
+    'track_margin': (0.6, 'tracking window margin, as a fraction of the markers\' extent', (0.05, 5.0)),
+    'corner_sigma_px': (0.3, 'corner noise floor for the covariance, px', (0.01, 20.0)),
+    'use_imu': (True, 'use roll and pitch from ardrone/imu to fix the marker\'s tilt', None),
+    'imu_tilt_sigma_deg': (0.5, 'attitude prior standard deviation, deg', (0.01, 30.0)),
+    'imu_max_age': (0.1, 'largest gap between image and IMU stamps to use the IMU, s', (0.001, 5.0)),
+    'pad_frame': ('landing_pad', 'frame of the published pose', None),
+    'front_camera_frame': ('ardrone_front_optical', 'frame_id of front camera images', None),
+    'bottom_camera_frame': ('ardrone_bottom_optical', 'frame_id of bottom camera images', None),
+    'front_camera_xyz': (list(FRONT_CAMERA_MOUNT[0]), 'front optical frame in base_link, m', None),
+    'front_camera_rpy': (list(FRONT_CAMERA_MOUNT[1]), 'front optical frame in base_link, rad', None),
+    'bottom_camera_xyz': (list(BOTTOM_CAMERA_MOUNT[0]), 'bottom optical frame in base_link, m', None),
+    'bottom_camera_rpy': (list(BOTTOM_CAMERA_MOUNT[1]), 'bottom optical frame in base_link, rad', None),
+}
+
+
+def stamp_ns(header) -> int:
+    """A std_msgs/Header's stamp in nanoseconds."""
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+class ImageStream:
+    """Messages in, poses out; what it drops is counted in `counters` and told once per kind to `warn(key, text)`."""
+
+    def __init__(self, estimator: PadPoseEstimator, mounts: dict[str, np.ndarray], use_imu: bool = True,
+                 imu_max_age: float = 0.1, warn: Callable[[str, str], None] = lambda key, text: None):
+        self.estimator = estimator
+        self.mounts = mounts
+        self.use_imu, self.imu_max_age, self.warn = use_imu, imu_max_age, warn
+        self.cameras: dict[str, CameraModel] = {}
+        self.imu: deque[tuple[int, tuple]] = deque(maxlen=400)
+        self.counters = Counter(images=0, dropped=0, rescaled=0, no_camera_info=0, detected=0, poses=0)
+        self._active_frame: str | None = None
+
+    @classmethod
+    def from_parameters(cls, p: dict, warn: Callable[[str, str], None] = lambda key, text: None) -> ImageStream:
+        """The stream aruco_pose's parameters (by their node names) describe; ParameterError names a bad one."""
+        try:
+            pad = load_pad(p['pad_file'])
+        except PadError as exc:
+            raise ParameterError(f'parameter pad_file: {exc}') from exc
+        if p['corner_refinement'] not in REFINEMENTS:
+            raise ParameterError(f"parameter corner_refinement: {p['corner_refinement']!r} is not one of "
+                                 f"{', '.join(REFINEMENTS)}")
+        for name in ('front_camera_xyz', 'front_camera_rpy', 'bottom_camera_xyz', 'bottom_camera_rpy'):
+            if len(p[name]) != 3 or not np.all(np.isfinite(p[name])):
+                raise ParameterError(f'parameter {name}: expected 3 finite numbers, got {list(p[name])}')
+        solver = SolverConfig(p['corner_sigma_px'], np.radians(p['imu_tilt_sigma_deg']))
+        estimator = PadPoseEstimator(pad, p['corner_refinement'], p['tracking'], solver, track_margin=p['track_margin'])
+        mounts = {p['front_camera_frame']: transform(p['front_camera_xyz'], p['front_camera_rpy']),
+                  p['bottom_camera_frame']: transform(p['bottom_camera_xyz'], p['bottom_camera_rpy'])}
+        return cls(estimator, mounts, p['use_imu'], p['imu_max_age'], warn)
+
+    def camera_info(self, msg) -> None:
+        try:
+            self.cameras[msg.header.frame_id] = CameraModel.from_fields(
+                msg.header.frame_id, msg.width, msg.height, msg.k, msg.d)
+        except ValueError as exc:
+            self.warn('camera_info:' + msg.header.frame_id, f'camera_info rejected: {exc}')
+
+    def imu_sample(self, msg) -> None:
+        if msg.orientation_covariance[0] < 0.0:
+            return  # REP-145: no orientation estimate
+        q = msg.orientation
+        self.imu.append((stamp_ns(msg.header), (q.x, q.y, q.z, q.w)))
+
+    def image(self, msg) -> tuple[np.ndarray, FrameResult] | None:
+        """The image in mono8 and what the estimator made of it, or None (counted, told) if it cannot be used."""
+        self.counters['images'] += 1
+        frame = msg.header.frame_id
+        camera = self.cameras.get(frame)
+        if frame not in self.mounts:
+            return self._drop('frame:' + frame, f'image frame_id {frame!r} is neither camera frame; dropped')
+        if camera is None:
+            self.counters['no_camera_info'] += 1
+            self.warn('info:' + frame, f'no camera_info for {frame!r} yet; waiting')
+            return None
+        try:
+            gray = to_gray(msg.encoding, msg.width, msg.height, msg.step, msg.data)
+        except ImageError as exc:
+            key = 'encoding:' + msg.encoding if 'encoding' in str(exc) else 'image:' + str(exc)
+            return self._drop(key, f'image dropped ({self.counters["dropped"] + 1} so far): {exc}')
+        if (camera.width, camera.height) != gray.shape[::-1]:
+            try:
+                sized = camera.for_image(gray.shape[1], gray.shape[0])
+            except ValueError as exc:
+                return self._drop(f'size:{frame}:{gray.shape}', f'image dropped: {exc}')
+            self.counters['rescaled'] += 1
+            self.warn(f'scaled:{frame}:{gray.shape}', f'image {gray.shape[1]}x{gray.shape[0]} with camera_info '
+                                                      f'{camera.width}x{camera.height}: calibration scaled by '
+                                                      f'{sized.width / camera.width:g}')
+            camera = sized
+        if frame != self._active_frame:
+            self.estimator.reset()
+            self._active_frame = frame
+        result = self.estimator.process(gray, camera, self.mounts[frame], self._imu_at(stamp_ns(msg.header)))
+        if len(result.detection):
+            self.counters['detected'] += 1
+        if result.pose is not None:
+            self.counters['poses'] += 1
+        return gray, result
+
+    def _drop(self, key: str, text: str) -> None:
+        self.counters['dropped'] += 1
+        self.warn(key, text)
+        return None
+
+    def _imu_at(self, stamp: int):
+        if not self.use_imu or not self.imu:
+            return None
+        t, q = min(self.imu, key=lambda item: abs(item[0] - stamp))
+        return q if abs(t - stamp) <= self.imu_max_age * 1e9 else None

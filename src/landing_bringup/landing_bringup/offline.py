@@ -1,0 +1,131 @@
+"""A recorded bag run through aruco_pose's and landing_ekf's cores in the bag's order, without DDS and without a
+wall clock: each message is handled at its recorded receive time, odometry is taken at landing_ekf's rate on that
+clock. The same bag and parameters give the same estimates on every run and under any load. Pure: no rclpy."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+from aruco_pose.frames import quaternion_xyzw
+from aruco_pose.stream import PARAMETERS as ARUCO_PARAMETERS
+from aruco_pose.stream import ImageStream, ParameterError, stamp_ns
+from landing_bag.bagfile import TYPESTORE, Bag, decode
+from landing_bag.evaluation import IMAGES, TOPICS, add_message, empty_series
+from landing_ekf.inputs import FilterInputs, filter_config, parameter_specs
+
+CAMERA_INFO = '/ardrone/camera_info'
+HANDLED = {IMAGES, CAMERA_INFO, '/ardrone/imu', '/ardrone/velocity', '/ardrone/sonar'}
+RECORDED = ('phase', 'truth', 'cmd')  # kept from the recording; vision and odometry are the cores' new ones
+
+
+def node_parameters(params_file: str | Path, node: str, specs: dict, **overrides) -> dict:
+    """A node's parameters: the defaults of specs, then the file's `node: ros__parameters`, then overrides; a name
+    the node does not have, or a number out of its range, is a ParameterError naming it."""
+    try:
+        data = yaml.safe_load(Path(params_file).read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ParameterError(f'parameters file {params_file}: {exc}') from exc
+    given = dict((data.get(node) or {}).get('ros__parameters') or {}, **overrides)
+    values = {name: default for name, (default, _, _) in specs.items()}
+    for name, value in given.items():
+        if name == 'use_sim_time':
+            continue
+        if name not in specs:
+            raise ParameterError(f'parameter {name}: {node} has no such parameter ({params_file})')
+        bounds = specs[name][2]
+        if bounds is not None and not bounds[0] <= value <= bounds[1]:
+            raise ParameterError(f'parameter {name}: {value} is outside {bounds[0]}..{bounds[1]} ({params_file})')
+        values[name] = value
+    return values
+
+
+class Cores:
+    """aruco_pose's ImageStream and landing_ekf's FilterInputs wired as the graph wires them: each pose is a fix."""
+
+    def __init__(self, params_file: str | Path, pad_file: str):
+        aruco = node_parameters(params_file, 'aruco_pose', ARUCO_PARAMETERS, pad_file=pad_file)
+        ekf = node_parameters(params_file, 'landing_ekf', parameter_specs())
+        try:
+            config = filter_config(ekf)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from exc
+        self.stream = ImageStream.from_parameters(aruco)
+        self.inputs = FilterInputs(config, ekf['pad_frame'], ekf['max_future'], ekf['use_imu_acceleration'])
+        self.pad_frame, self.rate = aruco['pad_frame'], ekf['rate']
+        self.attitude_variance, self.attitude_max_age = ekf['attitude_variance'], ekf['attitude_max_age']
+
+    def handle(self, topic: str, msg, now: float) -> tuple | None:
+        """Feed one message received at now (s); a pose the image gave: (stamp in s, x, y, z, covariance 6x6)."""
+        if topic == CAMERA_INFO:
+            self.stream.camera_info(msg)
+        elif topic == '/ardrone/imu':
+            self.stream.imu_sample(msg)
+            self.inputs.imu(msg, now)
+        elif topic == '/ardrone/velocity':
+            self.inputs.velocity(msg, now)
+        elif topic == '/ardrone/sonar':
+            self.inputs.sonar(msg, now)
+        elif topic == IMAGES:
+            try:
+                handled = self.stream.image(msg)
+            except Exception as exc:  # noqa: BLE001 - as the node: one bad frame is dropped and counted, not the run
+                self.stream.counters['dropped'] += 1
+                self.stream.counters[f'image dropped: {type(exc).__name__}: {exc}'] += 1
+                return None
+            if handled is None or handled[1].pose is None:
+                return None
+            pose = handled[1].pose
+            self.inputs.vision(_pose_message(msg.header.stamp, self.pad_frame, pose), now)
+            return (stamp_ns(msg.header) * 1e-9, *(float(v) for v in pose.position))
+        return None
+
+
+def _pose_message(stamp, frame: str, pose):
+    """aruco_pose/pose_with_covariance as the node publishes it."""
+    types = TYPESTORE.types
+    position = types['geometry_msgs/msg/Point'](*(float(v) for v in pose.position))
+    orientation = types['geometry_msgs/msg/Quaternion'](*(float(v) for v in quaternion_xyzw(pose.rotation)))
+    covariance = np.asarray(pose.covariance, float).reshape(-1)
+    return types['geometry_msgs/msg/PoseWithCovarianceStamped'](
+        types['std_msgs/msg/Header'](stamp, frame),
+        types['geometry_msgs/msg/PoseWithCovariance'](types['geometry_msgs/msg/Pose'](position, orientation),
+                                                      covariance))
+
+
+def rerun(bag: Bag, params_file: str | Path, pad_file: str, origin: int | None = None,
+          start: float = 0.0) -> tuple[dict, dict, dict]:
+    """(series, latency, counters) of the cores over the bag from start s into it, keyed like the evaluation's (times
+    in s from origin, ns, by default the bag's start): the recorded phases, truth and commands; the new vision and
+    odometry."""
+    cores = Cores(params_file, pad_file)
+    origin = bag.start if origin is None else origin
+    recorded, _ = empty_series()
+    series, latency = empty_series()
+    step, tick = 1.0 / cores.rate, None
+    for m in bag.messages(start):
+        if TOPICS.get(m.topic) in RECORDED:
+            add_message(recorded, {'vision': [], 'odom': []}, m, origin)
+        if m.topic not in HANDLED:
+            continue
+        now = m.timestamp * 1e-9
+        tick = now if tick is None else tick
+        while tick + step <= now:
+            tick += step
+            _odometry(cores, tick, origin, series)
+        fix = cores.handle(m.topic, decode(m), now)
+        if fix is not None:
+            series['vision'].append((fix[0] - origin * 1e-9, *fix[1:]))
+            latency['vision'].append(now - fix[0])
+    series.update(phase=recorded['phase'], truth=recorded['truth'], cmd=recorded['cmd'])
+    counters = {'aruco_pose': dict(cores.stream.counters), 'landing_ekf': dict(cores.inputs.counters)}
+    return series, latency, counters
+
+
+def _odometry(cores: Cores, tick: float, origin: int, series: dict) -> None:
+    odom = cores.inputs.odometry(tick, cores.attitude_variance, cores.attitude_max_age)
+    if odom is None:
+        return
+    sigma = float(odom.pose_covariance[0, 0]) ** 0.5
+    series['odom'].append((tick - origin * 1e-9, *(float(v) for v in odom.position), odom.yaw,
+                           float(odom.linear[0]), float(odom.linear[1]), sigma))

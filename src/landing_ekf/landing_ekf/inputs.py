@@ -1,0 +1,229 @@
+"""What landing_ekf does with its messages, without ROS: each one checked (NaN, covariances, frames, stamps from the
+future or long before the filter, time running backwards) and fused, or counted and told why not; and the estimate
+as landing/odom's fields. The node feeds it live messages on its clock; the offline evaluation a bag's, on the
+bag's receive times. Messages are taken by their standard field names (rclpy's or rosbags')."""
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from . import model
+from .filter import Estimate, FilterConfig, ImuSample, LandingFilter
+from .model import Attitude
+
+
+FILTER_PARAMETERS = {  # name: (description, range)
+    'history': ('measurements kept for late fusion, s', (0.5, 5.0)),
+    'accel_noise': ('acceleration noise with the IMU force, m/s^2/sqrt(Hz)', (0.01, 20.0)),
+    'accel_noise_without_imu': ('acceleration noise without it, m/s^2/sqrt(Hz)', (0.01, 50.0)),
+    'offset_noise': ('yaw offset random walk, rad/sqrt(s)', (1e-6, 1.0)),
+    'bias_noise': ('flow bias random walk, m/s/sqrt(s)', (1e-6, 1.0)),
+    'initial_scale_sigma': ("the flow's scale error at the start (fraction)", (1e-4, 1.0)),
+    'scale_noise': ("random walk of the flow's scale error, 1/sqrt(s)", (0.0, 1.0)),
+    'velocity_noise': ('flow velocity noise (x, y), m/s', (1e-4, 5.0)),
+    'vertical_velocity_noise': ('flow velocity noise (z), m/s', (1e-4, 5.0)),
+    'sonar_noise': ('sonar noise, m', (1e-4, 1.0)),
+    'sonar_min': ('shortest sonar range used, m', (0.0, 10.0)),
+    'sonar_max': ('longest sonar range used, m', (0.1, 20.0)),
+    'velocity_min_interval': ('flow velocity fused at most this often, s', (0.0, 1.0)),
+    'sonar_min_interval': ('sonar fused at most this often, s', (0.0, 1.0)),
+    'vision_delay': ('initial guess of how late images are stamped after their capture, s', (0.0, 1.0)),
+    'vision_delay_sigma': ('its uncertainty, s', (1e-4, 1.0)),
+    'delay_noise': ('random walk of the vision delay, s/sqrt(s)', (0.0, 1.0)),
+    'gate_probability': ('chi-square probability of the Mahalanobis gate', (0.5, 0.99999)),
+    'max_rejections': ('rejections in a row before a measurement is accepted anyway', (1, 1000)),
+    'attitude_max_age': ('oldest IMU attitude the published estimate may use (none: nothing published), s',
+                         (0.01, 5.0)),
+}
+
+
+def parameter_specs() -> dict:
+    """landing_ekf's parameters: name -> (default, description, range or None)."""
+    defaults = FilterConfig()
+    specs = {name: (getattr(defaults, name), text, bounds) for name, (text, bounds) in FILTER_PARAMETERS.items()}
+    specs.update({
+        'rate': (50.0, 'landing/odom rate, Hz', (1.0, 500.0)),
+        'max_future': (0.2, 'stamps this far ahead of now are rejected, s', (0.0, 5.0)),
+        'use_imu_acceleration': (True, 'predict with the accelerometer (else constant velocity)', None),
+        'attitude_variance': (1e-4, 'roll and pitch variance reported in the pose, rad^2', (1e-9, 1.0)),
+        'pad_frame': ('landing_pad', 'frame of the pose', None),
+        'base_frame': ('base_link', 'child frame of landing/odom', None),
+    })
+    return specs
+
+
+def filter_config(p: dict) -> FilterConfig:
+    """The FilterConfig of landing_ekf's parameters (by their node names; missing ones keep their defaults);
+    ValueError names a parameter that contradicts another."""
+    config = FilterConfig(**{k: p[k] for k in FILTER_PARAMETERS if k in p})
+    if config.sonar_min >= config.sonar_max:
+        raise ValueError('parameter sonar_min: must be below sonar_max')
+    return config
+
+
+def stamp_s(header) -> float:
+    """A std_msgs/Header's stamp in seconds."""
+    return int(header.stamp.sec) + int(header.stamp.nanosec) * 1e-9
+
+
+def _finite(*values) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+@dataclass
+class OdometryFields:
+    """landing/odom's content: pose (landing_pad) with covariance, twist (base_link) with covariance."""
+
+    position: np.ndarray
+    orientation: tuple    # x, y, z, w
+    pose_covariance: np.ndarray
+    linear: np.ndarray    # base_link
+    twist_covariance: np.ndarray
+
+    @property
+    def yaw(self) -> float:
+        x, y, z, w = self.orientation
+        return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+class FilterInputs:
+    """Messages in (each with `now`, the receiving clock's time in s), estimates out. `reject(reason)` is told every
+    refusal; `counters` counts them and every filter outcome."""
+
+    def __init__(self, config: FilterConfig, pad_frame: str = 'landing_pad', max_future: float = 0.2,
+                 use_imu_acceleration: bool = True, reject: Callable[[str], None] = lambda reason: None,
+                 on_time_jump: Callable[[float], None] = lambda back: None):
+        self.filter = LandingFilter(config)
+        self.pad_frame, self.max_future, self.use_imu_acceleration = pad_frame, max_future, use_imu_acceleration
+        self._tell, self._on_time_jump = reject, on_time_jump
+        self.counters: Counter = Counter()
+        self.angular = (0.0, 0.0, 0.0)
+        self._last_now: float | None = None
+
+    def _reject(self, reason: str) -> None:
+        self.counters[reason] += 1
+        self._tell(reason)
+
+    def _stamp(self, header, what: str, now: float) -> float | None:
+        """The message's stamp in seconds, or None (counted) if it is in the future or long before the filter."""
+        t = stamp_s(header)
+        self.check_clock(now)
+        if t > now + self.max_future:
+            self._reject(f'{what}: stamp {t - now:.3f} s in the future, rejected')
+            return None
+        history = self.filter.config.history
+        if self.filter.t is not None and t < self.filter.t - max(2.0, 4 * history):
+            self._reject(f'{what}: stamp {self.filter.t - t:.1f} s before the filter, rejected')
+            return None
+        return t
+
+    def check_clock(self, now: float) -> None:
+        """Time running backwards by more than a second (a replay looping) resets the filter."""
+        if self._last_now is not None and now < self._last_now - 1.0:
+            return self.time_jumped(self._last_now - now)
+        self._last_now = now
+
+    def time_jumped(self, back: float) -> None:
+        """The clock went back by `back` s: the history no longer applies."""
+        self.filter.reset()
+        self.counters['time_jumps'] += 1
+        self._last_now = None
+        self._on_time_jump(back)
+
+    def _count(self, outcome: str) -> None:
+        self.counters[outcome] += 1
+        if outcome in ('too_old', 'sonar_out_of_range'):
+            self._reject(f'measurement {outcome.replace("_", " ")}, dropped')
+
+    def vision(self, msg, now: float) -> None:
+        """A geometry_msgs/PoseWithCovarianceStamped fix."""
+        if msg.header.frame_id != self.pad_frame:
+            return self._reject(f'vision: frame {msg.header.frame_id!r} is not {self.pad_frame!r}, rejected')
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        cov = np.array(msg.pose.covariance, float).reshape(6, 6)
+        if not (_finite(p.x, p.y, p.z, q.x, q.y, q.z, q.w) and np.all(np.isfinite(cov))):
+            return self._reject('vision: NaN or inf in the pose or covariance, rejected')
+        block = cov[np.ix_([0, 1, 2, 5], [0, 1, 2, 5])]
+        if not np.allclose(block, block.T, atol=1e-12, rtol=1e-6):
+            return self._reject('vision: covariance not symmetric, rejected')
+        if np.linalg.eigvalsh(block).min() <= 0.0:
+            return self._reject('vision: covariance not positive definite, rejected')
+        norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+        if abs(norm - 1.0) > 0.01:
+            return self._reject('vision: orientation is not a unit quaternion, rejected')
+        t = self._stamp(msg.header, 'vision', now)
+        if t is not None:
+            yaw = Attitude.from_quaternion(q.x / norm, q.y / norm, q.z / norm, q.w / norm).yaw
+            self._count(self.filter.add_vision(t, (p.x, p.y, p.z), yaw, block))
+
+    def imu(self, msg, now: float) -> None:
+        """A sensor_msgs/Imu sample: attitude, and the specific force if it has one and it is used."""
+        q, a, w = msg.orientation, msg.linear_acceleration, msg.angular_velocity
+        if msg.orientation_covariance[0] < 0 or not _finite(q.x, q.y, q.z, q.w, a.x, a.y, a.z):
+            return self._reject('imu: no orientation, or NaN or inf, rejected')
+        norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+        if abs(norm - 1.0) > 0.01:
+            return self._reject('imu: orientation is not a unit quaternion, rejected')
+        t = self._stamp(msg.header, 'imu', now)
+        if t is None:
+            return
+        force = None
+        if self.use_imu_acceleration and msg.linear_acceleration_covariance[0] >= 0:
+            force = np.array([a.x, a.y, a.z])
+        if _finite(w.x, w.y, w.z):
+            self.angular = (w.x, w.y, w.z)
+        self.filter.add_imu(ImuSample(t, Attitude.from_quaternion(q.x / norm, q.y / norm, q.z / norm, q.w / norm),
+                                      force))
+
+    def velocity(self, msg, now: float) -> None:
+        """A geometry_msgs/TwistStamped flow velocity."""
+        v = msg.twist.linear
+        if not _finite(v.x, v.y, v.z):
+            return self._reject('velocity: NaN or inf, rejected')
+        t = self._stamp(msg.header, 'velocity', now)
+        if t is not None:
+            self._count(self.filter.add_velocity(t, (v.x, v.y, v.z)))
+
+    def sonar(self, msg, now: float) -> None:
+        """A sensor_msgs/Range."""
+        if not _finite(msg.range):
+            return self._reject('sonar: NaN or inf, rejected')
+        if not msg.min_range <= msg.range <= msg.max_range:
+            return self._reject(f'sonar: {msg.range:.2f} m outside the sensor\'s {msg.min_range}-{msg.max_range} m')
+        t = self._stamp(msg.header, 'sonar', now)
+        if t is not None:
+            self._count(self.filter.add_sonar(t, msg.range))
+
+    def odometry(self, now: float, attitude_variance: float, attitude_max_age: float) -> OdometryFields | None:
+        """landing/odom at now, or None: no pad seen yet, or (counted, told) no IMU attitude recent enough, since the
+        yaw would then be the offset alone, off by the IMU's yaw: better no estimate (the controller hovers)."""
+        self.check_clock(now)
+        est = self.filter.estimate(now)
+        if est is None:
+            return None
+        if est.attitude is None:
+            self._reject(f'no IMU attitude for {attitude_max_age} s: landing/odom not published')
+            return None
+        return odometry_fields(est, attitude_variance)
+
+
+def odometry_fields(est: Estimate, attitude_variance: float) -> OdometryFields:
+    """The estimate as REP-105 odometry: the pose in landing_pad, the twist in base_link."""
+    att = est.attitude
+    yaw = model.wrap(att.yaw + est.x[model.O])
+    R = model.rotation(att.roll, att.pitch, yaw)
+    cov = np.zeros((6, 6))
+    cov[0:3, 0:3] = est.P[0:3, 0:3]
+    cov[0:3, 5] = cov[5, 0:3] = est.P[0:3, model.O]
+    cov[3, 3] = cov[4, 4] = attitude_variance
+    cov[5, 5] = est.P[model.O, model.O]
+    tcov = np.zeros((6, 6))
+    tcov[0:3, 0:3] = R.T @ est.P[model.V, model.V] @ R
+    tcov[3, 3] = tcov[4, 4] = tcov[5, 5] = 1e-4
+    orientation = tuple(float(v) for v in Rotation.from_matrix(R).as_quat())
+    return OdometryFields(np.asarray(est.position, float), orientation, cov, R.T @ est.velocity, tcov)
