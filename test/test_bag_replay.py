@@ -174,7 +174,8 @@ def test_broken_bags_are_refused_with_their_fault_and_left_untouched(tmp_path, d
     path = _broken(tmp_path, how)
     before = _digest(path)
     for command in ([installed('landing_bringup', 'evaluate'), str(path)],
-                    [installed('landing_bringup', 'land'), '--replay', str(path)]):
+                    [installed('landing_bringup', 'land'), '--replay', str(path)],
+                    [installed('landing_bringup', 'land'), '--replay', str(path), '--offline']):
         done = _run(command, tmp_path / 'runs', domain_id if 'land' == command[0].rsplit('/', 1)[1] else None,
                     timeout=60)
         assert done.returncode == 2, done.stdout + done.stderr
