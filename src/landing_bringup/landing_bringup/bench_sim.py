@@ -54,9 +54,16 @@ def _scenario(base: dict, k: int, paper: bool, folder: Path, name: str) -> Path:
     return path
 
 
+def worth_keeping(summary: dict, keep_beyond: float) -> bool:
+    """A trial to look into: it did not land, something unsafe happened, or it landed farther than keep_beyond (m)."""
+    error = summary.get('landing_error_m')
+    return (summary.get('exit_code') != 0 or bool(summary.get('unsafe'))
+            or (error is not None and error > keep_beyond))
+
+
 def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float, failures: Path,
-           params: str | None = None) -> dict:
-    """One land run; the run folder (with the scenario) is kept under failures when it did not land."""
+           params: str | None = None, keep_beyond: float = 0.04) -> dict:
+    """One land run; the run folder (with the scenario) is kept under failures when it is worth keeping."""
     before = set(runs_dir.glob('land-*'))
     command = [executable('landing_bringup', 'land'), '--scenario', str(scenario), '--quiet', '--no-plots',
                '--timeout', str(timeout), '--runs-dir', str(runs_dir), '--domain-id', str(domain_id)]
@@ -66,7 +73,7 @@ def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float, failu
     summary = json.loads((folder / 'report.json').read_text())['summary'] if folder else {}
     summary['exit_code'] = done.returncode
     summary['scenario'] = yaml.safe_load(scenario.read_text())
-    if done.returncode != 0 and folder is not None:
+    if folder is not None and worth_keeping(summary, keep_beyond):
         kept = failures / scenario.stem
         shutil.rmtree(kept, ignore_errors=True)
         shutil.copytree(folder, kept)
@@ -109,6 +116,9 @@ def main(argv=None) -> int:
     parser.add_argument('--timeout', type=float, default=150.0, help='seconds a landing may take')
     parser.add_argument('--params-file', default=None, help='node parameters (default: config/landing.yaml)')
     parser.add_argument('--domain-id', type=int, default=77)
+    parser.add_argument('--keep-beyond', type=float, default=0.04,
+                        help='keep the run folders of landings farther than this from the centre, m (and of every '
+                             'trial that did not land or was unsafe)')
     parser.add_argument('--out', default='runs/bench_sim.json')
     args = parser.parse_args(argv)
     results = []
@@ -122,7 +132,7 @@ def main(argv=None) -> int:
                 trials = []
                 for k in range(count):
                     trials.append(_trial(_scenario(base, k, paper, folder, name), folder, args.domain_id,
-                                         args.timeout, failures, args.params_file))
+                                         args.timeout, failures, args.params_file, args.keep_beyond))
                     done = int(30 * (k + 1) / count)
                     print(f'\r{name + ": " + label:24} [{"#" * done}{"." * (30 - done)}] {k + 1}/{count}', end='',
                           file=sys.stderr, flush=True)

@@ -1,7 +1,7 @@
 """bench_sim's table: what counts as landed and unsafe, and time per phase that adds up to the landing time."""
 import pytest
 
-from landing_bringup.bench_sim import _table
+from landing_bringup.bench_sim import _table, worth_keeping
 
 
 def _trial(code, error, phases, unsafe=()):
@@ -31,3 +31,10 @@ def test_an_unsafe_event_or_a_run_without_a_report_counts_as_unsafe():
               {'exit_code': 3}]
     table = _table('set', trials)
     assert table['unsafe'] == 2 and table['unsafe_events'][0] == ['touched down 0.30 m from the pad centre']
+
+
+def test_the_run_folders_kept_are_those_that_failed_were_unsafe_or_landed_off_the_mark():
+    assert not worth_keeping({'exit_code': 0, 'landing_error_m': 0.02, 'unsafe': []}, 0.04)
+    assert worth_keeping({'exit_code': 0, 'landing_error_m': 0.055, 'unsafe': []}, 0.04)
+    assert worth_keeping({'exit_code': 0, 'landing_error_m': 0.01, 'unsafe': ['touched the ground']}, 0.04)
+    assert worth_keeping({'exit_code': 1, 'landing_error_m': None}, 0.04)
