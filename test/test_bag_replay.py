@@ -76,7 +76,7 @@ def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recor
     assert 0.9 * recorded_run['detections'] <= replayed['detections'] <= replayed['frames']
     assert replayed['vision_error_m']['horizontal']['median'] == pytest.approx(
         recorded_run['vision_error_m']['horizontal']['median'], abs=0.01)
-    assert replayed['filter_error_m']['horizontal_rmse'] < 0.05
+    assert replayed['filter_error_m']['horizontal_rmse'] < _rmse_bound(recorded_run)
     assert _digest(folder / 'bag') == before
 
 
@@ -106,7 +106,7 @@ def test_an_offline_replay_gives_the_same_estimates_every_time_even_beside_a_cpu
     assert summary['mode'] == 'offline' and summary['replayed']['frames'] == summary['recorded']['frames']
     assert summary['replayed']['detections'] >= summary['recorded']['detections']
     assert summary['replayed']['vision_error_m']['horizontal']['median'] < 0.02
-    assert summary['replayed']['filter_error_m']['horizontal_rmse'] < 0.05
+    assert summary['replayed']['filter_error_m']['horizontal_rmse'] < _rmse_bound(summary['recorded'])
     assert len(idle['series']['odom']) > 100 and _digest(folder / 'bag') == before
 
 
@@ -136,6 +136,13 @@ def test_a_bag_written_through_rosbags_from_rclpy_messages_replays(tmp_path, dom
     with Bag(folder / 'bag') as bag:
         counts = bag.counts
     assert counts['/ardrone/imu'] == 200 and counts['/sim/ground_truth'] == 40  # played, then all recorded again
+
+
+def _rmse_bound(recorded_run):
+    """A replayed filter's whole-flight RMSE may not be worse than the live filter's on the same flight by more than a
+    centimetre, nor above 5 cm where the live one was better: most of it is the blind stretch before the bottom camera
+    has the pad (6.5 cm live on one calm recording, up to 18 cm there), which the recording decides, not the replay."""
+    return max(0.05, recorded_run['filter_error_m']['horizontal_rmse'] + 0.01)
 
 
 def _digest(folder):
