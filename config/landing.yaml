@@ -57,7 +57,7 @@ landing_ekf:
     accel_noise_without_imu: 3.0  # m/s^2/sqrt(Hz), constant velocity when there is no accelerometer
     offset_noise: 0.01            # rad/sqrt(s), random walk of pad yaw minus IMU yaw
     bias_noise: 0.01              # m/s/sqrt(s), random walk of the optical-flow bias
-    initial_scale_sigma: 0.05     # the optical flow's scale error (its height's error: a few percent), estimated
+    initial_scale_sigma: 0.02     # the optical flow's scale error (its height's error: a few percent), estimated
     scale_noise: 0.002            # 1/sqrt(s), its random walk
     velocity_noise: 0.05          # m/s, flow velocity x, y
     vertical_velocity_noise: 0.1  # m/s, flow velocity z

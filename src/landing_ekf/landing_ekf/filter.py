@@ -49,7 +49,7 @@ class FilterConfig:
     max_rejections: int = 5
     initial_velocity_sigma: float = 0.5
     initial_bias_sigma: float = 0.1
-    initial_scale_sigma: float = 0.05   # fraction: the flow's scale error (its height's error, a few percent)
+    initial_scale_sigma: float = 0.02   # fraction: the flow's scale error (its height's error, a few percent)
     scale_noise: float = 0.002          # 1 / sqrt(s), its random walk
     imu_max_gap: float = 0.1            # s: an IMU sample further than this from a step is not used
     attitude_max_age: float = 0.5       # s: the estimate's attitude is the newest sample at most this old (under

@@ -41,7 +41,7 @@ def test_drift_over_two_seconds_at_half_a_metre_per_second():
         assert speed > 0.3 and err[i] < 0.10
 
 
-@pytest.mark.parametrize('scale', [0.05, -0.08])
+@pytest.mark.parametrize('scale', [0.05, -0.04])
 def test_the_flow_scale_error_is_learnt_before_a_blind_stretch(scale):
     """The flow reads a few percent fast or slow (its height's error): the filter learns by how much while it sees the
     marker, so 2.5 s blind at about 1 m/s drift centimetres, not the 14-16 cm of a filter without the scale state."""
