@@ -94,7 +94,7 @@ landing_controller:
     cutoff_height: 0.34           # m: the touchdown gate, where the bottom camera still has the whole 130 mm marker
     touchdown_radius: 0.02        # m: through the gate only this close (led by the velocity over touchdown_lead)
     touchdown_speed: 0.03         # m/s: and this slow
-    touchdown_lead: 0.3           # s
+    touchdown_lead: 0.3           # s: the land manoeuvre carries the velocity on this long (gate and touchdown lead by it)
     touchdown_sigma: 0.02         # m: and with a fix just now
     centre_timeout: 5.0           # s at the gate without passing it: a retry (and a gate half as wide again)
     final_descent_rate: 0.6       # m/s from the gate down, on the filter
@@ -106,9 +106,9 @@ landing_controller:
     approach_speed: 0.9
     switch_speed: 0.3             # m/s at the switch distance: the bottom camera picks the pad up without overshoot
     slow_distance: 1.0            # m before the switch distance over which the approach slows down
-    kp: 8.0
-    ki: 6.0
-    kd: 4.0
+    kp: 12.0
+    ki: 8.0
+    kd: 5.0
     integral_limit: 0.8
     transit_kp: 1.4               # the gains away from the pad: soft, so the drone never pitches hard enough to
     transit_ki: 0.15              #   lose or blur the marker in the front camera

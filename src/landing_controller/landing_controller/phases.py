@@ -25,8 +25,8 @@
   ahead). The descent goes on through it only when the estimate led by its velocity over `touchdown_lead` is within
   `touchdown_radius` and the drone slower than `touchdown_speed`; otherwise it climbs back into view and re-centres;
   not within `centre_timeout` is a retry, and each such retry widens the radius by half (a gusty room).
-- touchdown: down at `final_descent_rate` on the filter (the marker no longer fits the bottom view), holding the
-  position, then at `land_height` (led by the descent rate over `land_lead`) the land command; the drone's own
+- touchdown: down at `final_descent_rate` on the filter (the marker no longer fits the bottom view), holding where
+  the landing will end (the estimate led by its velocity over `touchdown_lead`) over the pad, then at `land_height` (led by the descent rate over `land_lead`) the land command; the drone's own
   manoeuvre has centimetres left to fall (the ground effect makes them uncontrollable).
 - aborted: from anywhere, by request or by failure (timeout, too many retries, drone in emergency or disconnected,
   battery low); the failsafe lands in place or hovers.
@@ -79,15 +79,16 @@ class ControllerConfig:
                                          # drone, and the dead-reckoned height below the sonar's 0.2 m)
     touchdown_radius: float = 0.02       # m: the land command only when the manoeuvre will end this close
     touchdown_speed: float = 0.03        # m/s: and the drone is slower than this
-    touchdown_lead: float = 0.3          # s: the land manoeuvre's drift is led by the velocity over this time
+    touchdown_lead: float = 0.3          # s: the land manoeuvre carries the velocity on about this long
     touchdown_sigma: float = 0.02        # m: and the estimate had a fix just now (a fix gives under 0.015)
     centre_timeout: float = 5.0          # s at the cut-off height without passing the gate: a retry
     approach_speed: float = 0.9          # m/s, largest horizontal speed asked for
     switch_speed: float = 0.3            # m/s, largest speed at the switch distance (the blind stretch)
     slow_distance: float = 1.0           # m before the switch distance over which the approach slows down
-    kp: float = 8.0                      # m/s^2 per m: stiff, so a gust of 0.1 m/s^2 moves the drone about 1 cm
-    ki: float = 6.0                      # m/s^2 per m s: the steady wind is trimmed out within a second or two
-    kd: float = 4.0                      # m/s^2 per m/s, on the measured velocity (damping about 0.7)
+    kp: float = 12.0                     # m/s^2 per m: stiff, so a gust of 0.1 m/s^2 moves the drone under 1 cm
+                                         # (16 was better still, until the odometry came 100 ms later)
+    ki: float = 8.0                      # m/s^2 per m s: the steady wind is trimmed out within a second or two
+    kd: float = 5.0                      # m/s^2 per m/s, on the measured velocity (damping about 0.7)
     integral_limit: float = 0.8          # m/s^2 of the integral's contribution
     transit_kp: float = 1.4              # the gains away from the pad (approach, relocation, the blind stretch)
     transit_ki: float = 0.15
@@ -499,6 +500,9 @@ class LandingController:
             middle = 0.5 * (c.cutoff_height + c.land_height)  # then still over the centre for the last of it
             share = float(np.clip((est.position[2] - middle) / (c.cutoff_height - middle), 0.0, 1.0))
             target = self._in_view(est, 0.0) * share
+            # Steer where the landing will end: the drone's own manoeuvre carries its velocity on, so the point
+            # held over the pad is the estimate led by its velocity (4 cm/s at the land command carried 1.4 cm).
+            target[:2] -= c.touchdown_lead * est.velocity[:2]
             return self._fly(est, target, self._pad_yaw(est), climb_rate=-c.final_descent_rate)
         if t - self._land_sent_at > self.c.touchdown_timeout:
             self._actions.append('land')  # ask again
