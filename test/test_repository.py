@@ -1,4 +1,5 @@
-"""The repository stands on its own: no tracked file points outside the workspace, and the fixtures it reads are in it."""
+"""The repository stands on its own (no tracked file points outside the workspace, the fixtures it reads are in it),
+and its shell set-up behaves in a user's shell."""
 import subprocess
 from pathlib import Path
 
@@ -35,3 +36,14 @@ def test_every_fixture_is_tracked_and_named_in_its_readme():
                 assert path in tracked, f'{path} is not tracked by git'
                 named = path.name if path.parent == folder else f'{path.parent.name}/*{path.suffix}'
                 assert named in readme or path.name in readme, f'{path} is not named in {folder}/README.md'
+
+
+def test_env_sh_leaves_the_shell_options_as_they_were_and_may_be_sourced_twice():
+    script = WORKSPACE / 'scripts' / 'env.sh'
+    for options, expect in (('set +u', 'nounset off'), ('set -u', 'nounset on')):
+        out = subprocess.run(['bash', '-c', f'{options}; source {script}; source {script}; '
+                              '[[ $- == *u* ]] && echo nounset on || echo nounset off; '
+                              'echo "ament: $AMENT_PREFIX_PATH"; echo "left: ${_landing_ws:-none}"'],
+                             capture_output=True, text=True, check=True).stdout
+        assert expect in out, out
+        assert out.count('/.venv') == 1 and 'left: none' in out, out
