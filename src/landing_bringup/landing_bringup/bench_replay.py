@@ -15,16 +15,17 @@ from pathlib import Path
 from .processes import executable
 
 
-def _land(args: list[str], runs: Path, domain_id: int, prefix: str) -> Path:
+def _land(args: list[str], runs: Path, domain_id: int | None, prefix: str) -> Path:
+    domain = ['--domain-id', str(domain_id)] if domain_id is not None else []
     done = subprocess.run([executable('landing_bringup', 'land'), *args, '--quiet', '--no-plots', '--runs-dir',
-                           str(runs), '--domain-id', str(domain_id)], capture_output=True, text=True, timeout=600)
+                           str(runs), *domain], capture_output=True, text=True, timeout=600)
     folders = sorted(runs.glob(f'{prefix}-*'))
     if done.returncode != 0 or not folders:
         raise RuntimeError(f'land {" ".join(args)} failed ({done.returncode}): {done.stdout[-2000:]}')
     return folders[-1]
 
 
-def _trial(bag: Path, rate: float, runs: Path, domain_id: int) -> dict:
+def _trial(bag: Path, rate: float, runs: Path, domain_id: int | None) -> dict:
     folder = _land(['--replay', str(bag), '--rate', str(rate)], runs, domain_id, 'replay')
     report = json.loads((folder / 'report.json').read_text())['summary']
     played = re.search(r'play: (\d+) messages of .* in ([\d.]+) s', (folder / 'play.log').read_text())
@@ -41,7 +42,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--bag', type=Path, default=None, help='a recorded landing (default: record one now)')
     parser.add_argument('--rates', type=float, nargs='+', default=[1.0, 2.0, 4.0, 8.0])
-    parser.add_argument('--domain-id', type=int, default=78)
+    parser.add_argument('--domain-id', type=int, default=None, help='ROS domain of the runs (default: a free one)')
     parser.add_argument('--out', default='runs/bench_replay.json')
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:

@@ -61,13 +61,15 @@ def worth_keeping(summary: dict, keep_beyond: float) -> bool:
             or (error is not None and error > keep_beyond))
 
 
-def _trial(scenario: Path, runs_dir: Path, domain_id: int, timeout: float, failures: Path,
+def _trial(scenario: Path, runs_dir: Path, domain_id: int | None, timeout: float, failures: Path,
            params: str | None = None, keep_beyond: float = 0.04) -> dict:
     """One land run; the run folder (with the scenario) is kept under failures when it is worth keeping."""
     before = set(runs_dir.glob('land-*'))
     command = [executable('landing_bringup', 'land'), '--scenario', str(scenario), '--quiet', '--no-plots',
-               '--timeout', str(timeout), '--runs-dir', str(runs_dir), '--domain-id', str(domain_id)]
-    done = subprocess.run(command + (['--params-file', params] if params else []), capture_output=True, text=True,
+               '--timeout', str(timeout), '--runs-dir', str(runs_dir)]
+    command += (['--domain-id', str(domain_id)] if domain_id is not None else []) + (
+        ['--params-file', params] if params else [])
+    done = subprocess.run(command, capture_output=True, text=True,
                           timeout=timeout + 90)
     folder = next(iter(set(runs_dir.glob('land-*')) - before), None)
     summary = json.loads((folder / 'report.json').read_text())['summary'] if folder else {}
@@ -115,7 +117,7 @@ def main(argv=None) -> int:
     parser.add_argument('--random-runs', type=int, default=20, help='trials from random starts per family')
     parser.add_argument('--timeout', type=float, default=150.0, help='seconds a landing may take')
     parser.add_argument('--params-file', default=None, help='node parameters (default: config/landing.yaml)')
-    parser.add_argument('--domain-id', type=int, default=77)
+    parser.add_argument('--domain-id', type=int, default=None, help='ROS domain of every trial (default: a free one)')
     parser.add_argument('--keep-beyond', type=float, default=0.04,
                         help='keep the run folders of landings farther than this from the centre, m (and of every '
                              'trial that did not land or was unsafe)')

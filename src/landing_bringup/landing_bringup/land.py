@@ -1,11 +1,13 @@
 """The orchestrator: starts the landing graph as separate processes (the simulated drone when no --drone-ip is given,
-the driver, aruco_pose, landing_ekf, landing_controller) with config/landing.yaml, its own ROS_DOMAIN_ID and
-config/fastdds.xml; waits until each is up; starts the landing; shows the phase and the distance to the pad; stops
+the driver, aruco_pose, landing_ekf, landing_controller) with config/landing.yaml, a ROS domain of its own (a free
+one, or the one asked for if no other landing graph uses it: domains.py), discovery kept to this machine (to the
+subnet with a real drone) and config/fastdds.xml; waits until each is up; starts the landing; shows the phase and the distance to the pad; stops
 everything at the end, on Ctrl-C, or when a node dies. Every run writes a folder: report.json, plots and the logs,
 and with --record a rosbag2 bag of every topic. --replay BAG plays a recorded bag into aruco_pose and landing_ekf
 instead, and --replay BAG --offline runs it through their cores in this process (replay.py).
 
-Exit codes: 0 landed (or replayed), 1 aborted or timed out, 2 could not start, 3 a node died, 130 interrupted.
+Exit codes: 0 landed (or replayed), 1 aborted or timed out, 2 could not start (the domain in use, too), 3 a node
+died, 130 interrupted.
 """
 from __future__ import annotations
 
@@ -27,9 +29,9 @@ from rclpy.time import Time
 from std_msgs.msg import Empty, String
 from std_srvs.srv import Trigger
 
-from . import replay
+from . import domains, replay
 from .plots import write_plots
-from .processes import ProcessGroup, executable, free_ports, graph_environment
+from .processes import ProcessGroup, executable, free_ports, graph_environment, join_graph
 
 
 # Left out of --record: the per-camera copies of ardrone/image_raw (the same frames again) and the debug image.
@@ -49,7 +51,9 @@ def parse_args(argv):
     parser.add_argument('--timeout', type=float, default=150.0,
                         help='give up after this many seconds (the search alone may take 90)')
     parser.add_argument('--runs-dir', default='runs')
-    parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 42)))
+    parser.add_argument('--domain-id', type=int, default=_environment_domain(),
+                        help='ROS domain of the graph (default: $ROS_DOMAIN_ID, else a free one); refused when it '
+                             'already has a landing graph')
     parser.add_argument('--no-plots', action='store_true')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
     parser.add_argument('--record', action='store_true', help='record every topic to a bag in the run folder')
@@ -147,9 +151,11 @@ def main(argv=None) -> int:
     except (FileNotFoundError, ValueError) as exc:
         print(f'land: {exc}', file=sys.stderr)
         return 2
-    env = graph_environment(args.domain_id)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'FASTRTPS_DEFAULT_PROFILES_FILE',
-                                            'FASTDDS_DEFAULT_PROFILES_FILE', 'RMW_IMPLEMENTATION')})
+    claim = _claim_domain(args)
+    if claim is None:
+        return 2
+    env = graph_environment(claim.domain_id, localhost=not real)
+    join_graph(env)
     children = ProcessGroup(run_dir)
     if args.record:
         children.start('record', [executable('landing_bag', 'record'), str(run_dir / 'bag'), '--storage',
@@ -186,10 +192,32 @@ def _replay(args, run_dir: Path) -> int:
         return 2
     if args.offline:
         return replay.run_offline(args, params, pad, run_dir)
+    claim = _claim_domain(args)
+    if claim is None:
+        return 2
     interrupted = []
     signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
     signal.signal(signal.SIGTERM, lambda *_: interrupted.append(True))
-    return replay.run(args, params, pad, run_dir, graph_environment(args.domain_id), interrupted)
+    return replay.run(args, params, pad, run_dir, graph_environment(claim.domain_id), interrupted)
+
+
+def _environment_domain() -> int | None:
+    value = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    return int(value) if value.isdigit() else None
+
+
+def _claim_domain(args) -> domains.Claim | None:
+    """This run's domain (held until the process exits), printed so that another shell can join; None (and why,
+    on stderr) when the one asked for is taken."""
+    try:
+        claim = domains.claim(args.domain_id)
+    except domains.DomainInUse as exc:
+        print(f'land: {exc}', file=sys.stderr)
+        return None
+    args.domain_id = claim.domain_id
+    print(f'land: ROS domain {claim.domain_id} (to watch from another shell: export ROS_DOMAIN_ID={claim.domain_id})',
+          flush=True)
+    return claim
 
 
 def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
@@ -209,7 +237,9 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
         driver = ['-p', 'drone_ip:=127.0.0.1', '-p', f'at_port:={at}', '-p', f'navdata_port:={nav}',
                   '-p', f'video_port:={video}', '-p', f'navdata_local_port:={local}']
         pad = scenario.pad if Path(scenario.pad).is_absolute() else str(_share('ardrone_sim', 'pads', scenario.pad))
-    commands['driver'] = [executable('ardrone_driver', 'ardrone_driver'), *ros, *driver, '-p', 'video_codec:=720p']
+    # One commander: the driver obeys the controller started here, and no stray cmd_vel on the domain.
+    commands['driver'] = [executable('ardrone_driver', 'ardrone_driver'), *ros, *driver, '-p', 'video_codec:=720p',
+                          '-p', 'commander_only:=true']
     commands['aruco_pose'] = [executable('aruco_pose', 'aruco_pose_node'), *ros] + (
         ['-p', f'pad_file:={pad}'] if pad else [])
     commands['landing_ekf'] = [executable('landing_ekf', 'landing_ekf_node'), *ros]

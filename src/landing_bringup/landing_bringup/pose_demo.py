@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from datetime import datetime
@@ -25,7 +24,8 @@ from rclpy.time import Time
 from sensor_msgs.msg import CameraInfo, Image, Imu
 
 from .approach import MOUNTS, approach_frames, marker_visible
-from .processes import ProcessGroup, executable, graph_environment
+from . import domains
+from .processes import ProcessGroup, executable, graph_environment, join_graph
 
 FRAME_IDS = {'front': 'ardrone_front_optical', 'bottom': 'ardrone_bottom_optical'}
 
@@ -72,7 +72,7 @@ def parse_args(argv):
     parser.add_argument('--seconds', type=float, default=7.0, help='length of the approach, s')
     parser.add_argument('--imu-noise-deg', type=float, default=0.2, help='attitude noise of the IMU, deg')
     parser.add_argument('--runs-dir', default='runs', help='where the run folder is written')
-    parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 42)))
+    parser.add_argument('--domain-id', type=int, default=None, help='ROS domain (default: a free one)')
     parser.add_argument('--seed', type=int, default=0)
     return parser.parse_args(argv)
 
@@ -93,9 +93,13 @@ def main(argv=None) -> int:
     node_args = [node_exe, '--ros-args', '-p', f'pad_file:={pad_file}']
     if args.params_file:
         node_args += ['--params-file', args.params_file]
-    env = graph_environment(args.domain_id)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'FASTRTPS_DEFAULT_PROFILES_FILE',
-                                            'FASTDDS_DEFAULT_PROFILES_FILE', 'RMW_IMPLEMENTATION')})
+    try:
+        claim = domains.claim(args.domain_id)
+    except domains.DomainInUse as exc:
+        print(f'pose_demo: {exc}', file=sys.stderr)
+        return 2
+    env = graph_environment(claim.domain_id)
+    join_graph(env)
     children = ProcessGroup(run_dir)
     children.start('aruco_pose', node_args, env)
     rclpy.init()
@@ -117,7 +121,7 @@ def _run(args, pad, cameras, children, run_dir: Path) -> int:
     received: dict[int, PoseWithCovarianceStamped] = {}
     node.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance',
                              lambda m: received.setdefault(Time.from_msg(m.header.stamp).nanoseconds, m), 10)
-    print(f'pose_demo: waiting for aruco_pose (domain {args.domain_id}, log in {run_dir})', flush=True)
+    print(f'pose_demo: waiting for aruco_pose (domain {claim.domain_id}, log in {run_dir})', flush=True)
     deadline = time.monotonic() + 30.0
     while images.get_subscription_count() == 0 or imus.get_subscription_count() == 0:
         if children.dead():

@@ -22,15 +22,25 @@ def executable(package: str, name: str) -> str:
     return str(path)
 
 
-def graph_environment(domain_id: int) -> dict[str, str]:
-    """The environment every process of the graph runs with: its own ROS_DOMAIN_ID and config/fastdds.xml."""
-    env = dict(os.environ)
+def graph_environment(domain_id: int, localhost: bool = True) -> dict[str, str]:
+    """The environment every process of the graph runs with: its own ROS_DOMAIN_ID, config/fastdds.xml, and
+    discovery kept to this machine (localhost), or to its subnet (a real drone's ground station, which another
+    computer on the network may watch)."""
+    env = {k: v for k, v in os.environ.items() if k != 'ROS_LOCALHOST_ONLY'}  # deprecated; it would override
     profile = os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE') or str(
         Path(get_package_share_directory('landing_bringup')) / 'config' / 'fastdds.xml')
     env.update(ROS_DOMAIN_ID=str(domain_id), RMW_IMPLEMENTATION='rmw_fastrtps_cpp',
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST' if localhost else 'SUBNET',
                FASTRTPS_DEFAULT_PROFILES_FILE=profile, FASTDDS_DEFAULT_PROFILES_FILE=profile,
                PYTHONUNBUFFERED='1')
     return env
+
+
+def join_graph(env: dict[str, str]) -> None:
+    """Give this process the graph's DDS settings (before its own rclpy.init), so that it hears the graph."""
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'RMW_IMPLEMENTATION',
+                                           'FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')})
+    os.environ.pop('ROS_LOCALHOST_ONLY', None)
 
 
 def free_ports(count: int, host: str = '127.0.0.1') -> list[int]:

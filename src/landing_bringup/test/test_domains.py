@@ -1,0 +1,40 @@
+"""A run's ROS domain: its own (a lock per domain id), and never one that already has a landing graph."""
+import os
+import threading
+
+import pytest
+import rclpy
+
+from landing_bringup import domains
+
+
+def test_two_claims_get_two_domains_and_a_held_one_is_refused():
+    first = domains.claim(None, look_time=0.3)
+    second = domains.claim(None, look_time=0.3)
+    try:
+        assert first.domain_id != second.domain_id
+        with pytest.raises(domains.DomainInUse, match=f'process {os.getpid()}'):
+            domains.claim(first.domain_id, look_time=0.3)
+    finally:
+        first.release()
+        second.release()
+    domains.claim(first.domain_id, look_time=0.3).release()  # released: free again
+
+
+def test_a_domain_with_a_landing_node_on_it_is_refused_by_name():
+    domain_id = 1 + (os.getpid() * 13) % 100
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    node = rclpy.create_node('landing_ekf', context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        with pytest.raises(domains.DomainInUse, match='/landing_ekf'):
+            domains.claim(domain_id, look_time=3.0)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        thread.join(timeout=5)
