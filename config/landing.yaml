@@ -36,6 +36,7 @@ ardrone_driver:
     outdoor: false
     flight_without_shell: false
     command_timeout: 0.5          # s without cmd_vel -> hover
+    commander_only: false         # true: cmd_vel/takeoff/reset only from the landing controller (land sets it)
     navdata_timeout: 1.0          # s without navdata -> disconnected
     video_min_latency: 0.075      # s, smallest capture-to-arrival delay of a frame
     switch_settle: 0.25           # s: frames dropped after a camera switch is acknowledged (the largest latency)

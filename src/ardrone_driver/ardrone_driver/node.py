@@ -1,10 +1,17 @@
 """ROS 2 node of the AR.Drone 2.0 driver: maps DroneLink's navdata and video onto ardrone_autonomy's topics, and
 cmd_vel, takeoff, land, reset and the camera and flat-trim services onto the Controller. The sockets live in
-DroneLink's threads; the executor only handles messages and a 5 Hz state timer."""
+DroneLink's threads; the executor only handles messages and a 5 Hz state timer.
+
+One commander (`commander_only`, which `land` sets): cmd_vel, takeoff and reset are then taken only from publishers
+that offer COMMANDER_QOS (the landing controller's), whose liveliness is asserted by each command; any other
+publisher (`ros2 topic pub`, a teleop, another graph's controller on the domain) never matches, and is counted and
+named in the log. ardrone/land stays open to anyone: landing is always safe. This keeps strays out, not an attacker:
+DDS without security lets anyone on the domain choose the same QoS (README, "Who can fly the drone")."""
 from __future__ import annotations
 
 import math
 import os
+import signal
 import time
 
 import rclpy
@@ -12,10 +19,13 @@ import yaml
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import Twist, TwistStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.duration import Duration
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import LivelinessPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, Imu, Range
 from std_msgs.msg import Empty, String
@@ -31,6 +41,11 @@ from .navdata import Navdata
 from .video import CaptureClock, DecodedFrame
 
 CODECS = {'360p': 0x81, '720p': 0x83}
+# The commander's QoS (landing_controller/node.py offers the same): liveliness asserted by each message, within a
+# second. A publisher that offers less (every default one) is incompatible with it.
+COMMANDER_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                           liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
+                           liveliness_lease_duration=Duration(seconds=1.0))
 ALL_OPTIONS = (1 << 28) - 1
 
 
@@ -107,14 +122,14 @@ class ArdroneDriver(Node):
                                                               qos_profile_sensor_data)
             self.pub[name + '_info'] = self.create_publisher(CameraInfo, f'ardrone/{name}/camera_info',
                                                              qos_profile_sensor_data)
-        self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, 10)
-        self.create_subscription(Empty, 'ardrone/takeoff', lambda _: self._do(self.controller.takeoff, 'takeoff'), 10)
+        self.counters = {'navdata': 0, 'navdata_thinned': 0, 'frames': 0, 'frames_dropped_switching': 0,
+                         'bad_cmd_vel': 0, 'foreign_commanders': 0}
+        self._command('cmd_vel', Twist, self.on_cmd_vel, liveliness=self._commander_liveliness)
+        self._command('ardrone/takeoff', Empty, lambda _: self._do(self.controller.takeoff, 'takeoff'))
+        self._command('ardrone/reset', Empty, self.on_reset)
         self.create_subscription(Empty, 'ardrone/land', lambda _: self._do(self.controller.land, 'land'), 10)
-        self.create_subscription(Empty, 'ardrone/reset', self.on_reset, 10)
         self.create_service(SetBool, 'ardrone/camera', self.on_camera)
         self.create_service(Trigger, 'ardrone/flat_trim', self.on_flat_trim)
-        self.counters = {'navdata': 0, 'navdata_thinned': 0, 'frames': 0, 'frames_dropped_switching': 0,
-                         'bad_cmd_vel': 0}
         self._state = ''
         self._last_battery = 0.0
         self._last_sensors = -math.inf
@@ -149,6 +164,9 @@ class ArdroneDriver(Node):
             'outdoor': (False, 'outdoor flight (the drone\'s own limits differ)', None),
             'flight_without_shell': (False, 'flying without the indoor hull', None),
             'command_timeout': (0.5, 'no cmd_vel for this long -> hover, s', (0.05, 5.0)),
+            'commander_only': (False, 'obey cmd_vel, takeoff and reset only from the landing controller (its '
+                                      'QoS), ignoring and counting every other publisher (land sets it; false: '
+                                      'anyone, for manual flying)', None),
             'navdata_timeout': (1.0, 'no navdata for this long -> disconnected, s', (0.2, 10.0)),
             'video_min_latency': (0.075, 'smallest delay from capture to arrival of a frame, s', (0.0, 1.0)),
             'switch_settle': (0.25, 'frames dropped for this long after a camera switch is acknowledged (the '
@@ -212,6 +230,27 @@ class ArdroneDriver(Node):
                 self.get_logger().warning(f'{exc}: ignored, hovering ({self.counters["bad_cmd_vel"]} so far)')
         with self.link.lock:
             self.controller.set_command(pcmd, time.monotonic())
+
+    def _command(self, topic: str, kind, callback, liveliness=None) -> None:
+        """A command topic's subscription: from the commander only (COMMANDER_QOS) if commander_only."""
+        events = SubscriptionEventCallbacks(
+            incompatible_qos=lambda event: self._foreign(topic, event.total_count), liveliness=liveliness)
+        self.create_subscription(kind, topic, callback, COMMANDER_QOS if self.p['commander_only'] else 10,
+                                 event_callbacks=events)
+
+    def _foreign(self, topic: str, count: int) -> None:
+        """A publisher on a command topic that is not the commander: it never matches, so nothing of it is obeyed."""
+        self.counters['foreign_commanders'] += 1
+        strangers = [f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+                     for info in self.get_publishers_info_by_topic(topic)
+                     if info.qos_profile.liveliness != LivelinessPolicy.MANUAL_BY_TOPIC]
+        self.get_logger().warning(f"{topic}: ignoring a publisher that is not the commander "
+                                  f"({', '.join(strangers) or 'not named in the graph yet'}; {count} on this topic so far)")
+
+    def _commander_liveliness(self, event) -> None:
+        if self.p['commander_only']:
+            self.get_logger().info(f'commanders alive on cmd_vel: {event.alive_count}'
+                                   + (' (more than one: each is obeyed)' if event.alive_count > 1 else ''))
 
     def on_reset(self, _msg) -> None:
         with self.link.lock:
@@ -371,18 +410,25 @@ def _diagonal(variance: float) -> list[float]:
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
+    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
+    # first, under threads and callbacks still publishing: 'publisher's context is invalid').
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         node = ArdroneDriver()
     except (ParameterError, ParameterException, OSError) as exc:
         print(f'ardrone_driver: cannot start: {exc}', flush=True)
         rclpy.try_shutdown()
         return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.remove_node(node)
         node.destroy_node()
         rclpy.try_shutdown()
     return 0

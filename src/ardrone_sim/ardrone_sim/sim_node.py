@@ -3,14 +3,16 @@ its cameras rendering the pad, and the ground truth on sim/ground_truth (for sco
 from __future__ import annotations
 
 import math
+import signal
 from pathlib import Path
 
 import numpy as np
 import rclpy
 from ament_index_python.packages import get_package_share_directory
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from scipy.spatial.transform import Rotation
 
 from .emulator import DroneEmulator, EmulatorConfig
@@ -93,18 +95,25 @@ class SimNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
+    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
+    # first, under threads and callbacks still publishing: 'publisher's context is invalid').
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         node = SimNode()
     except (ValueError, OSError) as exc:
         print(f'ardrone_sim: cannot start: {exc}', flush=True)
         rclpy.try_shutdown()
         return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.remove_node(node)
         node.destroy_node()
         rclpy.try_shutdown()
     return 0

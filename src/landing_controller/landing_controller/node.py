@@ -5,23 +5,32 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import signal
 
 import numpy as np
 import rclpy
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import LivelinessPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time
-from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import BatteryState, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
 from .guidance import DroneLimits
 from .phases import ControllerConfig, Estimate, LandingController
+
+# The commander's QoS, the one ardrone_driver's commander_only obeys (ardrone_driver/node.py has the same): each
+# command asserts the liveliness, which the control rate renews many times within the lease.
+COMMANDER_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                           liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
+                           liveliness_lease_duration=Duration(seconds=1.0))
 
 RANGES = {  # parameter: (low, high); every float and int field of ControllerConfig has one
     'approach_altitude': (0.3, 3.0), 'search_altitude': (0.3, 5.0), 'switch_distance': (0.1, 5.0),
@@ -85,8 +94,8 @@ class LandingControllerNode(Node):
         self.altitude: float | None = None
         self.flow: np.ndarray | None = None
         self.heading: float | None = None
-        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
-        self.takeoff_pub = self.create_publisher(Empty, 'ardrone/takeoff', 10)
+        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', COMMANDER_QOS)
+        self.takeoff_pub = self.create_publisher(Empty, 'ardrone/takeoff', COMMANDER_QOS)
         self.land_pub = self.create_publisher(Empty, 'ardrone/land', 10)
         self.phase_pub = self.create_publisher(String, 'landing/phase', 10)
         self.camera = self.create_client(SetBool, 'ardrone/camera')
@@ -191,18 +200,25 @@ class LandingControllerNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
+    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
+    # first, under threads and callbacks still publishing: 'publisher's context is invalid').
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         node = LandingControllerNode()
     except ParameterException as exc:
         print(f'landing_controller: cannot start: {exc}', flush=True)
         rclpy.try_shutdown()
         return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.remove_node(node)
         node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -6,6 +6,7 @@ message is checked first; what fails is counted and warned about (at most once a
 """
 from __future__ import annotations
 
+import signal
 import time
 
 import rclpy
@@ -15,9 +16,10 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
 
@@ -121,18 +123,25 @@ class LandingEkfNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
+    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
+    # first, under threads and callbacks still publishing: 'publisher's context is invalid').
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         node = LandingEkfNode()
     except ParameterException as exc:
         print(f'landing_ekf: cannot start: {exc}', flush=True)
         rclpy.try_shutdown()
         return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.remove_node(node)
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
