@@ -106,6 +106,9 @@ landing_controller:
                                   # the dead-reckoned height under the sonar's 0.2 m: 50 ms of margin was too little)
     approach_speed: 0.9
     switch_speed: 0.3             # m/s at the switch distance: the bottom camera picks the pad up without overshoot
+    front_view_down: 0.35         # rad below the front camera's axis where its view ends, level (21.5 deg, less 1.5)
+    front_view_side: 0.45         # rad to each side (29 deg, less 3)
+    dropout_time: 3.0             # s a marker lost inside the front view is waited for, the approach going on
     slow_distance: 1.0            # m before the switch distance over which the approach slows down
     kp: 12.0
     ki: 8.0

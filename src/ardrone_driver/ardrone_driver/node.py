@@ -244,8 +244,9 @@ class ArdroneDriver(Node):
         strangers = [f"{info.node_namespace.rstrip('/')}/{info.node_name}"
                      for info in self.get_publishers_info_by_topic(topic)
                      if info.qos_profile.liveliness != LivelinessPolicy.MANUAL_BY_TOPIC]
-        self.get_logger().warning(f"{topic}: ignoring a publisher that is not the commander "
-                                  f"({', '.join(strangers) or 'not named in the graph yet'}; {count} on this topic so far)")
+        named = ', '.join(strangers) or 'not named in the graph yet'
+        self.get_logger().warning(f'{topic}: ignoring a publisher that is not the commander ({named}; {count} on '
+                                  'this topic so far)')
 
     def _commander_liveliness(self, event) -> None:
         if self.p['commander_only']:

@@ -1,10 +1,11 @@
 """The orchestrator: starts the landing graph as separate processes (the simulated drone when no --drone-ip is given,
 the driver, aruco_pose, landing_ekf, landing_controller) with config/landing.yaml, a ROS domain of its own (a free
 one, or the one asked for if no other landing graph uses it: domains.py), discovery kept to this machine (to the
-subnet with a real drone) and config/fastdds.xml; waits until each is up; starts the landing; shows the phase and the distance to the pad; stops
-everything at the end, on Ctrl-C, or when a node dies. Every run writes a folder: report.json, plots and the logs,
-and with --record a rosbag2 bag of every topic. --replay BAG plays a recorded bag into aruco_pose and landing_ekf
-instead, and --replay BAG --offline runs it through their cores in this process (replay.py).
+subnet with a real drone) and config/fastdds.xml; waits until each is up; starts the landing; shows the phase and
+the distance to the pad; stops everything at the end, on Ctrl-C, or when a node dies. Every run writes a folder:
+report.json, plots and the logs, and with --record a rosbag2 bag of every topic. --replay BAG plays a recorded bag
+into aruco_pose and landing_ekf instead, and --replay BAG --offline runs it through their cores in this process
+(replay.py).
 
 Exit codes: 0 landed (or replayed), 1 aborted or timed out, 2 could not start (the domain in use, too), 3 a node
 died, 130 interrupted.

@@ -11,7 +11,11 @@
   where the search began all the while, on its flow velocity turned by the IMU's heading (dead reckoning: the
   wind cannot push it away, only the flow's bias can, a few centimetres a second).
 - approach: front camera; fly to a point above the pad at the approach height, facing it, slowing down towards the
-  switch distance so the bottom camera picks the pad up without overshooting it.
+  switch distance so the bottom camera picks the pad up without overshooting it. A marker lost while the estimate
+  still puts the pad inside the front camera's view (`front_view_down`, tilted by the commanded pitch, and
+  `front_view_side`) is a dropout (blur, a person walking past): the approach goes on, facing the pad, for up to
+  `dropout_time` until it comes back; only a pad that has left the view by that geometry (below it, close ahead)
+  hands over to the bottom camera at once.
 - align: bottom camera; fly over the pad and hold there (coming down from a search height no faster than the pad
   stays in the footprint), yaw along the pad's axes if asked (once the bottom camera sees the pad, not on dead
   reckoning); when the estimate says the bottom camera should see the pad (within `bottom_view` x height of it) but
@@ -26,8 +30,9 @@
   `touchdown_radius` and the drone slower than `touchdown_speed`; otherwise it climbs back into view and re-centres;
   not within `centre_timeout` is a retry, and each such retry widens the radius by half (a gusty room).
 - touchdown: down at `final_descent_rate` on the filter (the marker no longer fits the bottom view), holding where
-  the landing will end (the estimate led by its velocity over `touchdown_lead`) over the pad, then at `land_height` (led by the descent rate over `land_lead`) the land command; the drone's own
-  manoeuvre has centimetres left to fall (the ground effect makes them uncontrollable).
+  the landing will end (the estimate led by its velocity over `touchdown_lead`) over the pad, then at `land_height`
+  (led by the descent rate over `land_lead`) the land command; the drone's own manoeuvre has centimetres left to
+  fall (the ground effect makes them uncontrollable).
 - aborted: from anywhere, by request or by failure (timeout, too many retries, drone in emergency or disconnected,
   battery low); the failsafe lands in place or hovers.
 
@@ -84,6 +89,11 @@ class ControllerConfig:
     centre_timeout: float = 5.0          # s at the cut-off height without passing the gate: a retry
     approach_speed: float = 0.9          # m/s, largest horizontal speed asked for
     switch_speed: float = 0.3            # m/s, largest speed at the switch distance (the blind stretch)
+    front_view_down: float = 0.35        # rad below the front camera's axis where its view ends, the drone level
+                                         # (the calibration's 21.5 degrees, less 1.5 for the marker's size); the
+                                         # pitch the last command asked for tilts it
+    front_view_side: float = 0.45        # rad to each side (the calibration's 29 degrees, less 3)
+    dropout_time: float = 3.0            # s a marker lost inside the front view is waited for, flying on
     slow_distance: float = 1.0           # m before the switch distance over which the approach slows down
     kp: float = 12.0                     # m/s^2 per m: stiff, so a gust of 0.1 m/s^2 moves the drone under 1 cm
                                          # (16 was better still, until the odometry came 100 ms later)
@@ -144,6 +154,7 @@ class ControllerConfig:
     limits: DroneLimits = field(default_factory=DroneLimits)
 
 
+FRONT_CAMERA_AHEAD = 0.21  # m: the front camera ahead of base_link (the mounting in config/landing.yaml)
 HOLDING = ('align', 'descend', 'touchdown')  # phases over the pad: guidance keeps its integral between them
 
 
@@ -190,6 +201,7 @@ class LandingController:
         self._land_sent_at: float | None = None
         self._gate_failures = 0
         self._asked: deque[tuple[float, np.ndarray]] = deque()  # (t, horizontal acceleration asked for), pad frame
+        self._sent = HOVER  # the command sent last (its pitch tilts the front view)
 
     # Requests -----------------------------------------------------------------------------------------------------
 
@@ -238,7 +250,8 @@ class LandingController:
             command = HOVER  # never fly on an estimate that is stale
         if command is HOVER or self.phase == 'search':
             self._remember(t, np.zeros(2))  # hover brakes on the drone's own estimate: nothing to lead with
-        return Decision(self.limiter.step(command, dt), self._actions, self.phase, self.reason)
+        self._sent = self.limiter.step(command, dt)
+        return Decision(self._sent, self._actions, self.phase, self.reason)
 
     def _remember(self, t: float, accel: np.ndarray) -> None:
         if self._asked and self._asked[-1][0] >= t:
@@ -387,11 +400,22 @@ class LandingController:
             return HOVER
         offset = -est.position[:2]
         distance = float(np.linalg.norm(offset))
-        if distance < self.c.switch_distance or (est.sigma > self.c.lost_sigma and distance < 2.0):
-            self._enter('align', t, 'close to the pad' if distance < self.c.switch_distance else
-                        'the pad left the front view')
-            return HOVER
         facing = math.atan2(offset[1], offset[0])
+        if distance < self.c.switch_distance:
+            self._enter('align', t, 'close to the pad')
+            return HOVER
+        if est.sigma > self.c.lost_sigma:
+            self._lost_since = self._lost_since or t
+            if not self._in_front_view(est):
+                self._enter('align', t, 'the pad left the front view')
+                return HOVER
+            if t - self._lost_since > self.c.dropout_time:
+                self._enter('align', t, f'the marker did not come back in {self.c.dropout_time:.0f} s')
+                return HOVER
+            # A dropout: the approach goes on facing the pad on the dead-reckoned estimate (braking would pitch the
+            # nose up and lift the view off the pad), and the marker comes back into a view that still holds it.
+        else:
+            self._lost_since = None
         # Slow down towards the switch: at switch_distance no faster than switch_speed.
         slowing = float(np.clip((distance - self.c.switch_distance) / self.c.slow_distance, 0.0, 1.0))
         speed = self.c.switch_speed + slowing * (self.c.approach_speed - self.c.switch_speed)
@@ -521,6 +545,19 @@ class LandingController:
         down, that keeps the whole marker in view a few centimetres longer."""
         ahead = self.c.view_ahead * max(est.position[2], 0.0)
         return np.array([-ahead * math.cos(est.yaw), -ahead * math.sin(est.yaw), height])
+
+    def _in_front_view(self, est: Estimate) -> bool:
+        """Whether, by the estimate, the pad lies inside the front camera's view: ahead of it, no farther below
+        its axis than front_view_down (tilted by the pitch the last command asked for: nose down to speed up looks
+        lower) and no farther to the side than front_view_side."""
+        pitch = self._sent.forward * self.c.limits.euler_angle_max
+        to_pad = -est.position
+        ahead = math.cos(est.yaw) * to_pad[0] + math.sin(est.yaw) * to_pad[1] - FRONT_CAMERA_AHEAD
+        side = -math.sin(est.yaw) * to_pad[0] + math.cos(est.yaw) * to_pad[1]
+        if ahead <= 0.0:
+            return False
+        return (math.atan2(max(est.position[2], 0.0), ahead) < self.c.front_view_down + pitch
+                and math.atan2(abs(side), ahead) < self.c.front_view_side)
 
     def _in_bottom_view(self, est: Estimate) -> bool:
         """Whether, by the estimate, the bottom camera has the whole pad in view."""

@@ -217,3 +217,42 @@ def test_a_landing_in_the_gusty_room_lands_within_5_cm():
     from landing_controller.bench import family, paper_scenario
     outcomes = [simulate(paper_scenario(k, family('gusty'))) for k in range(3)]
     assert all(o.landed and not o.unsafe and o.error < 0.05 for o in outcomes), [o.error for o in outcomes]
+
+
+def _approach_with_the_marker_lost(position, lost_for: float):
+    """An approach from `position` (the drone facing the pad) whose marker is lost (sigma above lost_sigma) for
+    lost_for s, then seen again: the phases after each tick, the actions, and the history."""
+    from landing_controller.phases import Estimate, LandingController
+    controller = LandingController()
+    controller.start()
+    position = np.asarray(position, float)
+    yaw = math.atan2(-position[1], -position[0])
+    phases, actions = [], []
+    for k in range(int((lost_for + 1.0) / 0.04)):
+        t = 0.04 * k
+        sigma = 0.2 if 0.2 <= t < 0.2 + lost_for else 0.02
+        decision = controller.step(t, Estimate(t, position, np.zeros(3), yaw, sigma), 'flying')
+        phases.append(decision.phase)
+        actions += decision.actions
+    return phases, actions, controller.history
+
+
+def test_a_marker_lost_for_half_a_second_at_2_m_is_a_dropout_not_a_camera_switch():
+    # 23 degrees below the level camera: in view while the drone pitches forward to speed up, as it does here
+    phases, actions, history = _approach_with_the_marker_lost((-1.7, -1.0, 0.75), lost_for=0.5)
+    assert set(phases) == {'approach'} and 'camera_bottom' not in actions, history
+    assert history[-1][1] == 'approach'
+
+
+def test_a_dropout_that_lasts_hands_over_to_the_bottom_camera_after_dropout_time():
+    from landing_controller.phases import ControllerConfig
+    wait = ControllerConfig().dropout_time
+    phases, actions, history = _approach_with_the_marker_lost((-1.7, -1.0, 0.75), lost_for=wait + 0.5)
+    switched = phases.index('align')
+    assert wait < 0.04 * switched - 0.2 < wait + 0.1 and 'camera_bottom' in actions
+    assert 'did not come back' in history[-1][2]
+
+
+def test_a_pad_below_the_front_view_is_a_departure_at_once():
+    phases, actions, history = _approach_with_the_marker_lost((-1.0, 0.0, 0.75), lost_for=0.5)  # 37 deg below
+    assert phases.index('align') <= 6 and history[-1][2] == 'the pad left the front view'
