@@ -114,6 +114,7 @@ def test_navdata_becomes_imu_velocity_sonar_battery_with_rep103_signs(graph):
     assert imu.linear_acceleration.z == pytest.approx(9.80665, abs=0.05) and imu.header.frame_id == 'base_link'
     assert abs(imu.orientation.w) == pytest.approx(1.0, abs=1e-3)
     assert graph.seen['battery'][-1].percentage == pytest.approx(0.9)
+    assert graph.seen['battery'][-1].header.frame_id == 'base_link'
     count = len(graph.seen['imu'])
     assert graph.wait(lambda: len(graph.seen['imu']) > count + 30)
     stamps = np.array([Time.from_msg(m.header.stamp).nanoseconds * 1e-9 for m in graph.seen['imu'][count:]])

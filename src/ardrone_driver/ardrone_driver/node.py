@@ -313,7 +313,7 @@ class ArdroneDriver(Node):
             b = BatteryState(present=True, power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO,
                              percentage=percent,
                              voltage=float('nan') if volts is None else volts)
-            b.header.stamp = stamp
+            b.header.stamp, b.header.frame_id = stamp, self.p['base_frame']
             self.pub['battery'].publish(b)
         self._set_state(conversions.state_name(packet))
 

@@ -10,6 +10,7 @@ import numpy as np
 import rclpy
 from ament_index_python.packages import get_package_share_directory
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -26,10 +27,13 @@ class SimNode(Node):
     def __init__(self, **kwargs):
         super().__init__('ardrone_sim', **kwargs)
         share = Path(get_package_share_directory('ardrone_sim'))
-        path = self.declare_parameter('scenario', str(share / 'sim' / 'indoor.yaml')).value
-        host = self.declare_parameter('host', '127.0.0.1').value
-        ports = [self.declare_parameter(n, d).value for n, d in (('at_port', 5556), ('navdata_port', 5554),
-                                                                 ('video_port', 5555))]
+        path = self._parameter('scenario', str(share / 'sim' / 'indoor.yaml'),
+                               'scenario YAML: the start, the room, the sensors, the pad (docs/simulator.md)')
+        host = self._parameter('host', '127.0.0.1', 'address the emulated drone listens on')
+        ports = [self._parameter(name, default, text) for name, default, text in (
+            ('at_port', 5556, 'UDP port of AT commands (the drone\'s 5556)'),
+            ('navdata_port', 5554, 'UDP port of navdata (the drone\'s 5554)'),
+            ('video_port', 5555, 'TCP port of the video stream (the drone\'s 5555)'))]
         try:
             sc = load_scenario(path)
         except ScenarioError as exc:
@@ -84,6 +88,9 @@ class SimNode(Node):
         if errors > self._frame_errors:
             self.get_logger().warning(f'{errors} frames not rendered so far, the last: {self.emulator.last_frame_error}')
             self._frame_errors = errors
+
+    def _parameter(self, name: str, default, description: str):
+        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
 
     def destroy_node(self):
         self.emulator.stop()
