@@ -86,14 +86,18 @@ class Monitor:
         self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': []}
         self.state = None
         n = self.node
-        n.create_subscription(String, 'landing/phase', lambda m: self._phase(m.data), 10)
+        # Messages without a header are put at the time their publisher sent them (DDS's source timestamp), not
+        # at their arrival: this process may fall a second behind on a busy machine, and a late land command once
+        # read as ground contact before it.
+        n.create_subscription(String, 'landing/phase', lambda m, info: self._phase(m.data, self._sent_at(info)), 10)
         n.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'state', m.data), 10)
         n.create_subscription(Odometry, 'landing/odom', lambda m: self._odometry('odom', m), 10)
         n.create_subscription(Odometry, 'sim/ground_truth', lambda m: self._odometry('truth', m), 10)
         n.create_subscription(PoseStamped, 'aruco_pose/pose', self._vision, 10)
-        n.create_subscription(Empty, 'ardrone/land', lambda _: self.series['land'].append(self.now()), 10)
-        n.create_subscription(Twist, 'cmd_vel', lambda m: self.series['cmd'].append(
-            (self.now(), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
+        n.create_subscription(Empty, 'ardrone/land', lambda _, info: self.series['land'].append(self._sent_at(info)),
+                              10)
+        n.create_subscription(Twist, 'cmd_vel', lambda m, info: self.series['cmd'].append(
+            (self._sent_at(info), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
         self.start_client = n.create_client(Trigger, 'landing/start')
         self.land_pub = n.create_publisher(Empty, 'ardrone/land', 10)
         self.t0 = time.monotonic()
@@ -101,9 +105,9 @@ class Monitor:
     def now(self) -> float:
         return time.monotonic() - self.t0
 
-    def _phase(self, phase: str) -> None:
+    def _phase(self, phase: str, t: float) -> None:
         if not self.series['phase'] or self.series['phase'][-1][1] != phase:
-            self.series['phase'].append((self.now(), phase))
+            self.series['phase'].append((t, phase))
 
     def _vision(self, msg: PoseStamped) -> None:
         """Recorded at the image's capture time, not its (75-200 ms later) arrival."""
@@ -121,6 +125,10 @@ class Monitor:
     def _at_stamp(self, header) -> float:
         """A message's stamp on this monitor's time axis (now, less how old the message is)."""
         return self.now() - (self.node.get_clock().now() - Time.from_msg(header.stamp)).nanoseconds * 1e-9
+
+    def _sent_at(self, info: dict) -> float:
+        """When a message was published (its DDS source timestamp, this machine's clock), on this monitor's axis."""
+        return self.now() - (self.node.get_clock().now().nanoseconds - info['source_timestamp']) * 1e-9
 
     def wait_for_truth(self, after: float, seconds: float = 3.0) -> None:
         """Spin until the simulator's truth is in up to `after` (so the landing error is where the drone was then,
