@@ -103,8 +103,10 @@ class SimNode(Node):
 
 def main(args=None) -> int:
     # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
-    # first, under threads and callbacks still publishing: 'publisher's context is invalid').
+    # first, under threads and callbacks still publishing: 'publisher's context is invalid'). Both are set here,
+    # as rclpy's would be: a process started in the background of a script inherits SIGINT ignored.
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         node = SimNode()
