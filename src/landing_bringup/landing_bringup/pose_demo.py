@@ -98,6 +98,7 @@ def main(argv=None) -> int:
     except domains.DomainInUse as exc:
         print(f'pose_demo: {exc}', file=sys.stderr)
         return 2
+    args.domain_id = claim.domain_id
     env = graph_environment(claim.domain_id)
     join_graph(env)
     children = ProcessGroup(run_dir)
@@ -121,7 +122,7 @@ def _run(args, pad, cameras, children, run_dir: Path) -> int:
     received: dict[int, PoseWithCovarianceStamped] = {}
     node.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance',
                              lambda m: received.setdefault(Time.from_msg(m.header.stamp).nanoseconds, m), 10)
-    print(f'pose_demo: waiting for aruco_pose (domain {claim.domain_id}, log in {run_dir})', flush=True)
+    print(f'pose_demo: waiting for aruco_pose (domain {args.domain_id}, log in {run_dir})', flush=True)
     deadline = time.monotonic() + 30.0
     while images.get_subscription_count() == 0 or imus.get_subscription_count() == 0:
         if children.dead():
