@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import rclpy
+import yaml
 from geometry_msgs.msg import Twist
 
 from conftest import WORKSPACE, installed
@@ -18,6 +19,17 @@ def _land(runs: Path, *args: str, env=None) -> subprocess.Popen:
     return subprocess.Popen([installed('landing_bringup', 'land'), '--timeout', '90', '--runs-dir', str(runs),
                              '--no-plots', *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             cwd=WORKSPACE, env=env)
+
+
+def _short_flight(folder: Path) -> Path:
+    """The calm world with the drone 2 m from the pad and facing it: a short landing, so that two graphs at once
+    stay within two cores that may be busy with something else too."""
+    scenario = yaml.safe_load((WORKSPACE / 'config' / 'sim' / 'calm.yaml').read_text())
+    scenario.update(start=[-2.0, 0.0, 0.75], yaw=0.0)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / 'short_flight.yaml'
+    path.write_text(yaml.safe_dump(scenario))
+    return path
 
 
 def _summary(runs: Path) -> dict:
@@ -37,7 +49,8 @@ def _graph_pids(land_pid: int) -> list[int]:
 def test_two_landings_started_together_each_land_in_a_domain_of_their_own(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}  # no domain asked for: a free one each
     runs = [tmp_path / 'a', tmp_path / 'b']
-    lands = [_land(folder, env=env) for folder in runs]
+    scenario = str(_short_flight(tmp_path))
+    lands = [_land(folder, '--scenario', scenario, env=env) for folder in runs]
     outputs = [land.communicate(timeout=300)[0] for land in lands]
     for land, output in zip(lands, outputs):
         assert land.returncode == 0, output[-3000:]
@@ -49,7 +62,7 @@ def test_two_landings_started_together_each_land_in_a_domain_of_their_own(tmp_pa
 
 
 def test_a_stranger_on_the_domain_neither_flies_the_drone_nor_gets_a_second_graph_on_it(tmp_path, domain_id):
-    land = _land(tmp_path / 'run', '--domain-id', str(domain_id))
+    land = _land(tmp_path / 'run', '--domain-id', str(domain_id), '--scenario', str(_short_flight(tmp_path)))
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
     stranger = rclpy.create_node('stranger', context=context)
@@ -71,7 +84,8 @@ def test_a_stranger_on_the_domain_neither_flies_the_drone_nor_gets_a_second_grap
                 break
         thread.start()
         pids = _graph_pids(land.pid)
-        assert pids and all(_environ(pid).get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST' for pid in pids)
+        assert len(pids) == 5, (pids, ''.join(seen))  # the simulator, the driver and the three nodes
+        assert all(_environ(pid).get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST' for pid in pids)
         second = subprocess.run([installed('landing_bringup', 'land'), '--domain-id', str(domain_id), '--runs-dir',
                                  str(tmp_path / 'second')], capture_output=True, text=True, timeout=60, cwd=WORKSPACE)
         output = ''.join(seen) + land.communicate(timeout=300)[0]
