@@ -81,7 +81,14 @@ def parse_args(argv):
     return parser.parse_args(argv)
 
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
 def _interrupt(*_) -> None:
+    """The first stop signal ends the recording; the ones after it are ignored from here on, so none can cut the
+    metadata short (with an orchestrator killed outright, a second one came while the first was being handled)."""
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
     raise KeyboardInterrupt
 
 
@@ -110,7 +117,7 @@ def main(argv=None) -> int:
         return 2
     # Our own signal handling: rclpy's would shut the context down before the last messages are taken.
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+    for sig in STOP_SIGNALS:
         signal.signal(sig, _interrupt)
     node = Recorder(writer, args.topics, args.exclude)
     executor = SingleThreadedExecutor()
@@ -120,8 +127,8 @@ def main(argv=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-            signal.signal(sig, signal.SIG_IGN)  # a second Ctrl-C must not cut the metadata short
+        for sig in STOP_SIGNALS:
+            signal.signal(sig, signal.SIG_IGN)  # stopped by other means than a signal: none may cut it short now
         _drain(executor, node)
         writer.close()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(writer.counts.items()))
