@@ -24,6 +24,7 @@ GRAPH_NODES = ('ardrone_driver', 'ardrone_sim', 'aruco_pose', 'landing_ekf', 'la
 # Domain ids that are valid on every platform and leave 0, everyone's default, to the others (ROS 2's domain id
 # documentation: 0-101 map to ports no operating system hands out as ephemeral ones).
 FREE_DOMAINS = range(1, 102)
+MAX_DOMAIN = 232  # the highest id whose RTPS ports exist (7400 + 250 id + offsets < 65536)
 LOOK_TIME = 1.0  # s of listening for the nodes of a domain (discovery on one host takes well under half of it)
 
 

@@ -69,6 +69,9 @@ def parse_args(argv):
     parser.add_argument('--start', type=float, default=0.0, help='seconds into the bag to replay from')
     parser.add_argument('--topics', nargs='+', default=None, help='topics to replay (default: the sensor inputs)')
     args = parser.parse_args(argv)
+    if args.domain_id is not None and not 0 <= args.domain_id <= domains.MAX_DOMAIN:
+        parser.error(f'--domain-id {args.domain_id}: a ROS domain id is 0-{domains.MAX_DOMAIN} '
+                     '(Fast DDS has no ports above)')
     if args.rate <= 0 or args.start < 0:
         parser.error('--rate must be > 0 and --start >= 0')
     if args.replay and args.drone_ip:

@@ -38,3 +38,10 @@ def test_a_domain_with_a_landing_node_on_it_is_refused_by_name():
         node.destroy_node()
         rclpy.try_shutdown(context=context)
         thread.join(timeout=5)
+
+
+def test_a_domain_id_without_ports_is_refused_with_its_name():
+    from landing_bringup.land import parse_args
+    with pytest.raises(SystemExit):
+        parse_args(['--domain-id', '300'])
+    assert parse_args(['--domain-id', '232']).domain_id == 232
