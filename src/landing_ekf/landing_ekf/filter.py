@@ -11,7 +11,9 @@ measurement's dimension; after `max_rejections` rejections in a row of one kind 
 covariance widened to it, so a real jump (a moved pad) is not locked out for ever.
 
 The filter starts uninitialised and initialises on the first vision fix that has an IMU sample near it (the fix's yaw
-less the IMU's is the yaw offset); until then other measurements are ignored (counted). The drone's attitude for each step comes from the IMU sample nearest in time.
+less the IMU's is the yaw offset); until then other measurements are ignored (counted). The drone's attitude for each
+step comes from the IMU sample nearest the step's start; a sample that comes after the filter stepped past it is
+merged in stamp order (a rewind, as for a late measurement) and counted as imu_late.
 """
 from __future__ import annotations
 
@@ -125,7 +127,11 @@ class LandingFilter:
 
     # Inputs -------------------------------------------------------------------------------------------------------
 
-    def add_imu(self, sample: ImuSample) -> None:
+    def add_imu(self, sample: ImuSample) -> str:
+        """Kept in stamp order. A sample that arrives after the filter has stepped past its time, and would have
+        driven one of those steps, is merged: the filter rewinds to that step and fuses the later measurements again
+        (never applied to the present as if it were new)."""
+        affected = self._first_step_near(sample) if self.initialised and sample.t < self.t else None
         i = bisect.bisect(self._imu_t, sample.t)
         self._imu_t.insert(i, sample.t)
         self._imu.insert(i, sample)
@@ -133,21 +139,23 @@ class LandingFilter:
         if self._imu_t[0] < horizon:
             cut = bisect.bisect(self._imu_t, horizon)
             del self._imu_t[:cut], self._imu[:cut]
+        if affected is None:
+            return 'imu'
+        self.counters['imu_late'] += 1
+        self._replay_from(affected)
+        return 'imu_late'
 
     def add_vision(self, t: float, position, yaw: float, covariance) -> str:
         """A vision fix: base_link position and yaw in landing_pad, covariance (4x4 over x, y, z, yaw)."""
-        att = self.attitude_at(t)
         R = np.asarray(covariance, float)
-        if att is None:  # the yaw offset is vision's yaw less the IMU's: without the IMU only the position counts
-            if not self.initialised:
-                return self._count('vision_without_imu')
-            self.counters['vision_position_only'] += 1
-            return self._add(_Entry(t, self._next(), 'vision', np.asarray(position, float), R[0:3, 0:3]))
-        z = np.array([*position, model.wrap(yaw - att.yaw)], float)
-        if not self.initialised:
-            self._initialise(t, z, R)
-            return 'initialised'
-        return self._add(_Entry(t, self._next(), 'vision', z, R))
+        fix = _Entry(t, self._next(), 'vision', np.array([*position, yaw], float), R)
+        if self.initialised:
+            return self._add(fix)
+        z, R = self._observed(fix)
+        if len(z) < 4:  # the yaw offset is vision's yaw less the IMU's: it cannot start without the IMU
+            return self._count('vision_without_imu')
+        self._initialise(t, z, R)
+        return 'initialised'
 
     def add_velocity(self, t: float, body_velocity) -> str:
         if not self.initialised:
@@ -236,18 +244,35 @@ class LandingFilter:
     def _fuse_late(self, entry: _Entry) -> str:
         self.counters['late'] += 1
         k = bisect.bisect_right([c[0] for c in self._checkpoints], entry.t) - 1
+        return self._replay_from(k, entry)
+
+    def _replay_from(self, k: int, entry: _Entry | None = None) -> str | None:
+        """Back to checkpoint k, then the logged measurements after it (and entry, new) fused again in time order;
+        the new entry's outcome."""
         t0, x0, P0 = self._checkpoints[k]
         self.t, self.ekf.x, self.ekf.P = t0, x0.copy(), P0.copy()
         del self._checkpoints[k + 1:]
         split = bisect.bisect_right([e.t for e in self._log], t0)  # the log is in time order
         later, self._log = self._log[split:], self._log[:split]
         result = None
-        for e in sorted(later + [entry]):
+        for e in sorted(later + ([entry] if entry is not None else [])):
             outcome = self._process(e, first=e is entry)
             result = outcome if e is entry else result
             self._log.append(e)
             self._checkpoints.append((self.t, self.ekf.x.copy(), self.ekf.P.copy()))
         return result
+
+    def _first_step_near(self, sample: ImuSample) -> int | None:
+        """The checkpoint to go back to for a sample that, had it been there, would have been nearer the time of a
+        measurement or of a step's start than the sample used there (which turns the flow and drives the step);
+        None if nothing taken so far would change."""
+        gap = self.config.imu_max_gap
+        times = [c[0] for c in self._checkpoints]
+        for k in range(bisect.bisect_left(times, sample.t - gap), bisect.bisect_right(times, sample.t + gap)):
+            used = self._imu_near(times[k])
+            if used is None or abs(sample.t - times[k]) < abs(used.t - times[k]):
+                return max(0, bisect.bisect_left(times, times[k]) - 1)  # before every entry of that time
+        return None
 
     def _trim(self) -> None:
         horizon = self.t - self.config.history
@@ -266,8 +291,11 @@ class LandingFilter:
         att = None if entry.kind == 'vision' else self._latest_attitude(entry.t)
         if att is None and entry.kind != 'vision':
             return self._tally(f'{entry.kind}_without_imu', first)
-        h, H, R = self._measurement(entry, att)
-        y = entry.z - h
+        z, R = self._observed(entry)
+        if entry.kind == 'vision' and len(z) < 4:
+            self._tally('vision_position_only', first)
+        h, H = self._measurement(entry.kind, att, len(z))
+        y = z - h
         if entry.kind == 'vision' and len(y) == 4:
             y[3] = model.wrap(y[3])
         if first:
@@ -277,7 +305,7 @@ class LandingFilter:
         if entry.decision == 'force':
             self._tally(f'{entry.kind}_forced', first)
             if entry.kind == 'vision':  # the pad moved (or was misplaced at the start): start over from this fix
-                self._restart_position(entry.z, entry.R)
+                self._restart_position(z, R)
                 return 'vision_forced'
             Hp = np.linalg.pinv(H)  # widen the covariance so this measurement is believed
             self.ekf.P = self.ekf.P + Hp @ np.outer(y, y) @ Hp.T
@@ -320,17 +348,28 @@ class LandingFilter:
         self.ekf.update(y + H @ x, lambda _x: H, lambda _x: H @ _x, R)
         self.ekf.x[O] = model.wrap(self.ekf.x[O])
 
-    def _measurement(self, entry: _Entry, att: Attitude | None):
-        c, x = self.config, self.ekf.x
-        if entry.kind == 'vision':
-            h, H = model.vision_model(x)
-            n = len(entry.z)  # 3 when the fix had no IMU sample near it: position only
-            return h[:n], H[:n], entry.R
+    def _observed(self, entry: _Entry) -> tuple[np.ndarray, np.ndarray]:
+        """The measurement and its noise. A fix's yaw becomes the yaw offset against the IMU sample nearest its
+        stamp, taken when it is fused (a sample that came after the fix counts); without one, the position alone."""
+        c = self.config
         if entry.kind == 'velocity':
-            h, H = model.velocity_model(x, att)
-            return h, H, np.diag([c.velocity_noise ** 2] * 2 + [c.vertical_velocity_noise ** 2])
-        h, H = model.sonar_model(x, att)
-        return h, H, np.array([[c.sonar_noise ** 2]])
+            return entry.z, np.diag([c.velocity_noise ** 2] * 2 + [c.vertical_velocity_noise ** 2])
+        if entry.kind == 'sonar':
+            return entry.z, np.array([[c.sonar_noise ** 2]])
+        att = self.attitude_at(entry.t)
+        if att is None:
+            return entry.z[:3], entry.R[0:3, 0:3]
+        return np.array([*entry.z[:3], model.wrap(entry.z[3] - att.yaw)]), entry.R
+
+    def _measurement(self, kind: str, att: Attitude | None, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Predicted measurement and its Jacobian (a fix: its first n rows)."""
+        x = self.ekf.x
+        if kind == 'vision':
+            h, H = model.vision_model(x)
+            return h[:n], H[:n]
+        if kind == 'velocity':
+            return model.velocity_model(x, att)
+        return model.sonar_model(x, att)
 
     def _predict_to(self, t: float) -> None:
         if t > self.t:

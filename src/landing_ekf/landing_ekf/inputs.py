@@ -93,32 +93,33 @@ class OdometryFields:
 
 class FilterInputs:
     """Messages in (each with `now`, the receiving clock's time in s), estimates out. `reject(reason)` is told every
-    refusal; `counters` counts them and every filter outcome."""
+    refusal (its counter's name and its text); `counters` counts them and every filter outcome."""
 
     def __init__(self, config: FilterConfig, pad_frame: str = 'landing_pad', max_future: float = 0.2,
-                 use_imu_acceleration: bool = True, reject: Callable[[str], None] = lambda reason: None,
+                 use_imu_acceleration: bool = True, reject: Callable[[str, str], None] = lambda reason, text: None,
                  on_time_jump: Callable[[float], None] = lambda back: None):
         self.filter = LandingFilter(config)
         self.pad_frame, self.max_future, self.use_imu_acceleration = pad_frame, max_future, use_imu_acceleration
         self._tell, self._on_time_jump = reject, on_time_jump
         self.counters: Counter = Counter()
-        self.angular = (0.0, 0.0, 0.0)
+        self.angular, self._angular_t = (0.0, 0.0, 0.0), -math.inf
         self._last_now: float | None = None
 
-    def _reject(self, reason: str) -> None:
+    def _reject(self, reason: str, detail: str = '') -> None:
+        """Counted under reason, told with the detail (a value) appended."""
         self.counters[reason] += 1
-        self._tell(reason)
+        self._tell(reason, reason + detail)
 
     def _stamp(self, header, what: str, now: float) -> float | None:
         """The message's stamp in seconds, or None (counted) if it is in the future or long before the filter."""
         t = stamp_s(header)
         self.check_clock(now)
         if t > now + self.max_future:
-            self._reject(f'{what}: stamp {t - now:.3f} s in the future, rejected')
+            self._reject(f'{what}: stamp in the future, rejected', f' ({t - now:.3f} s ahead)')
             return None
         history = self.filter.config.history
         if self.filter.t is not None and t < self.filter.t - max(2.0, 4 * history):
-            self._reject(f'{what}: stamp {self.filter.t - t:.1f} s before the filter, rejected')
+            self._reject(f'{what}: stamp long before the filter, rejected', f' ({self.filter.t - t:.1f} s)')
             return None
         return t
 
@@ -132,7 +133,7 @@ class FilterInputs:
         """The clock went back by `back` s: the history no longer applies."""
         self.filter.reset()
         self.counters['time_jumps'] += 1
-        self._last_now = None
+        self._last_now, self._angular_t = None, -math.inf
         self._on_time_jump(back)
 
     def _count(self, outcome: str) -> None:
@@ -143,7 +144,7 @@ class FilterInputs:
     def vision(self, msg, now: float) -> None:
         """A geometry_msgs/PoseWithCovarianceStamped fix."""
         if msg.header.frame_id != self.pad_frame:
-            return self._reject(f'vision: frame {msg.header.frame_id!r} is not {self.pad_frame!r}, rejected')
+            return self._reject(f'vision: frame is not {self.pad_frame!r}, rejected', f' ({msg.header.frame_id!r})')
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         cov = np.array(msg.pose.covariance, float).reshape(6, 6)
         if not (_finite(p.x, p.y, p.z, q.x, q.y, q.z, q.w) and np.all(np.isfinite(cov))):
@@ -175,8 +176,8 @@ class FilterInputs:
         force = None
         if self.use_imu_acceleration and msg.linear_acceleration_covariance[0] >= 0:
             force = np.array([a.x, a.y, a.z])
-        if _finite(w.x, w.y, w.z):
-            self.angular = (w.x, w.y, w.z)
+        if _finite(w.x, w.y, w.z) and t >= self._angular_t:  # the newest rate, not a late sample's
+            self.angular, self._angular_t = (w.x, w.y, w.z), t
         self.filter.add_imu(ImuSample(t, Attitude.from_quaternion(q.x / norm, q.y / norm, q.z / norm, q.w / norm),
                                       force))
 
@@ -194,7 +195,8 @@ class FilterInputs:
         if not _finite(msg.range):
             return self._reject('sonar: NaN or inf, rejected')
         if not msg.min_range <= msg.range <= msg.max_range:
-            return self._reject(f'sonar: {msg.range:.2f} m outside the sensor\'s {msg.min_range}-{msg.max_range} m')
+            return self._reject('sonar: outside the sensor\'s range, rejected',
+                                f' ({msg.range:.2f} m, not {msg.min_range:.2f}-{msg.max_range:.2f} m)')
         t = self._stamp(msg.header, 'sonar', now)
         if t is not None:
             self._count(self.filter.add_sonar(t, msg.range))

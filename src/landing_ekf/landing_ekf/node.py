@@ -72,11 +72,11 @@ class LandingEkfNode(Node):
 
     # Inputs -------------------------------------------------------------------------------------------------------
 
-    def _warn(self, reason: str) -> None:
+    def _warn(self, reason: str, text: str) -> None:
         now = time.monotonic()
         if now - self._warned.get(reason, -1e9) > 1.0:
             self._warned[reason] = now
-            self.get_logger().warning(f'{reason} ({self.counters[reason]} so far)')
+            self.get_logger().warning(f'{text} ({self.counters[reason]} so far)')
 
     def _time_jumped(self, back: float) -> None:
         self.get_logger().warning(f'time jumped back {back:.1f} s (a replay looping?): filter reset')
@@ -143,6 +143,7 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        node.get_logger().info(f'counters at stop: {dict(node.counters)}')
         executor.remove_node(node)
         node.destroy_node()
         rclpy.try_shutdown()

@@ -6,7 +6,7 @@ import pytest
 
 from landing_ekf import model
 from landing_ekf.filter import FilterConfig, ImuSample, LandingFilter
-from landing_ekf.flights import SensorConfig, approach_flight, cruise_flight, sensor_events
+from landing_ekf.flights import Event, SensorConfig, approach_flight, cruise_flight, sensor_events
 from landing_ekf.model import Attitude
 from landing_ekf.replay import FilterEstimator, in_view, run
 
@@ -172,3 +172,36 @@ def test_the_flow_is_turned_by_the_newest_attitude_and_dropped_without_one():
     assert math.atan2(v[1], v[0]) == pytest.approx(1.2, abs=0.05) and np.linalg.norm(v[:2]) > 0.2
     assert f.add_velocity(0.9, (0.5, 0.0, 0.0)) == 'velocity_without_imu'
     assert f.add_sonar(0.95, 0.8) == 'sonar_without_imu'
+
+
+def test_imu_samples_that_arrive_late_are_merged_in_stamp_order():
+    """A busy node takes its topics out of order: IMU samples up to 0.2 s after the flow and sonar of the same
+    instant. Merged by stamp, the estimates are those of the flight received in order; a late sample is never
+    applied to the present."""
+    trajectory = approach_flight()
+    events = sensor_events(trajectory, 10.0, SensorConfig(), seed=4)
+    rng = np.random.default_rng(5)
+    shuffled = sorted((Event(e.arrival + rng.uniform(0.0, 0.2), e.stamp, e.kind, e.data) if e.kind == 'imu' else e
+                       for e in events), key=lambda e: e.arrival)
+    in_order, late = FilterEstimator(), FilterEstimator()
+    run(in_order, trajectory, events)
+    run(late, trajectory, shuffled)
+    assert late.filter.counters['imu_late'] > 100
+    assert {k: v for k, v in late.filter.counters.items() if k != 'imu_late'} == dict(in_order.filter.counters)
+    ours, theirs = late.filter.estimate(10.5), in_order.filter.estimate(10.5)
+    assert np.max(np.abs(ours.x - theirs.x)) < 1e-9 and np.max(np.abs(ours.P - theirs.P)) < 1e-9
+
+
+def test_a_late_imu_sample_that_no_step_would_have_used_changes_nothing():
+    f = LandingFilter()
+    for k in range(20):
+        if k != 10:  # no sample at 0.2: the step from there takes the one at 0.18
+            f.add_imu(ImuSample(0.02 * k, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
+    f.add_vision(0.0, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3]))
+    for k in range(1, 15):
+        f.add_velocity(0.02 * k, (0.1, 0.0, 0.0))
+    before = f.ekf.x.copy()
+    assert f.add_imu(ImuSample(0.101, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G]))) == 'imu'
+    assert np.array_equal(f.ekf.x, before)  # the step from 0.10 used the sample at 0.10, nearer than this one
+    assert f.add_imu(ImuSample(0.205, Attitude(0.0, 0.3, 0.0), np.array([3.0, 0.0, model.G]))) == 'imu_late'
+    assert not np.array_equal(f.ekf.x, before) and f.counters['imu_late'] == 1
