@@ -83,6 +83,28 @@ def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recor
     assert _digest(folder / 'bag') == before
 
 
+def test_a_replay_at_four_times_real_time_loses_accuracy_gradually(recorded, tmp_path, domain_id):
+    """At 4x aruco_pose skips frames and landing_ekf takes 200 navdata messages a second, out of order when busy.
+    Images wait for the IMU to reach their stamp (without the tilt prior a far marker's pose came out mirrored,
+    5.7 m off) and the filter merges late IMU samples in stamp order, so its error grows gradually over the
+    offline run of the same bag, where every frame is analysed (whose error is the recording's: the blind stretch
+    before the bottom camera has the pad). Measured: 3.4 -> 3.0-4.4 cm idle, 5.2 -> 7.0 cm beside two CPU
+    burners; before, 22 cm, and 2 m at 8x."""
+    folder, _ = recorded
+    done = _run([installed('landing_bringup', 'land'), '--replay', str(folder / 'bag'), '--offline', '--no-plots'],
+                tmp_path / 'offline')
+    assert done.returncode == 0, done.stdout[-3000:]
+    offline = _report(next((tmp_path / 'offline').glob('offline-*')))['replayed']
+    done = _run([installed('landing_bringup', 'land'), '--replay', str(folder / 'bag'), '--rate', '4', '--no-plots'],
+                tmp_path / 'fast', domain_id)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    fast = _report(next((tmp_path / 'fast').glob('replay-*')))['replayed']
+    assert fast['detections'] >= 0.3 * offline['detections']
+    assert fast['vision_error_m']['horizontal']['max'] < 0.3  # no mirrored fix
+    bound = 1.5 * offline['filter_error_m']['horizontal_rmse'] + 0.01
+    assert fast['filter_error_m']['horizontal_rmse'] < bound, (fast['filter_error_m'], offline['filter_error_m'])
+
+
 def test_an_offline_replay_gives_the_same_estimates_every_time_even_beside_a_cpu_hog(recorded, tmp_path):
     """land --replay --offline: the bag through the cores in this process, in its order: every recorded frame is
     analysed (none skipped for lack of time), and the estimates are the same bit for bit on an idle and on a busy

@@ -43,6 +43,7 @@ class ArucoPoseNode(Node):
         # of being lost.
         imu = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.create_subscription(Imu, 'ardrone/imu', self.on_imu, imu)
+        self.create_timer(0.05, lambda: self._publish_all(self.stream.expire(self._now())))
         self.create_timer(5.0, lambda: self.get_logger().info(
             f'counters: {dict(self.counters)}, '
             f'edge fits replaced by cornerSubPix: {self.estimator.detector.edge_fallbacks}'))
@@ -68,24 +69,25 @@ class ArucoPoseNode(Node):
     def on_camera_info(self, msg: CameraInfo) -> None:
         self.stream.camera_info(msg)
 
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
     def on_imu(self, msg: Imu) -> None:
-        self.stream.imu_sample(msg)
+        self._publish_all(self.stream.imu_sample(msg, self._now()))
 
     def on_image(self, msg: Image) -> None:
-        """Estimate and publish; a failure drops this image (counted and logged), never the node."""
-        try:
-            handled = self.stream.image(msg)
-        except Exception as exc:  # noqa: BLE001 - a callback must not die on one bad frame
-            self.counters['dropped'] += 1
-            self.get_logger().error(f'image dropped: {type(exc).__name__}: {exc}')
-            return
-        if handled is None:
-            return
-        gray, result = handled
-        if result.pose is not None:
-            self._publish(msg.header.stamp, result.pose)
-        if self.debug_pub.get_subscription_count() > 0:
-            self._publish_debug(msg, gray, result)
+        self._publish_all(self.stream.offer(msg, self._now()))
+
+    def _publish_all(self, analysed: list) -> None:
+        """Publish the poses of the images the stream analysed (and their debug images, if anyone listens)."""
+        for msg, handled in analysed:
+            if handled is None:
+                continue
+            gray, result = handled
+            if result.pose is not None:
+                self._publish(msg.header.stamp, result.pose)
+            if self.debug_pub.get_subscription_count() > 0:
+                self._publish_debug(msg, gray, result)
 
     def _publish(self, stamp, pose) -> None:
         out = PoseWithCovarianceStamped()

@@ -30,6 +30,8 @@ PARAMETERS = {  # name: (default, description, range); pad_file's default is the
     'use_imu': (True, 'use roll and pitch from ardrone/imu to fix the marker\'s tilt', None),
     'imu_tilt_sigma_deg': (0.5, 'attitude prior standard deviation, deg', (0.01, 30.0)),
     'imu_max_age': (0.1, 'largest gap between image and IMU stamps to use the IMU, s', (0.001, 5.0)),
+    'imu_wait': (0.2, 'longest an image waits for IMU samples up to its stamp (a busy node takes them late), s',
+                 (0.0, 2.0)),
     'pad_frame': ('landing_pad', 'frame of the published pose', None),
     'front_camera_frame': ('ardrone_front_optical', 'frame_id of front camera images', None),
     'bottom_camera_frame': ('ardrone_bottom_optical', 'frame_id of bottom camera images', None),
@@ -49,14 +51,18 @@ class ImageStream:
     """Messages in, poses out; what it drops is counted in `counters` and told once per kind to `warn(key, text)`."""
 
     def __init__(self, estimator: PadPoseEstimator, mounts: dict[str, np.ndarray], use_imu: bool = True,
-                 imu_max_age: float = 0.1, warn: Callable[[str, str], None] = lambda key, text: None):
+                 imu_max_age: float = 0.1, warn: Callable[[str, str], None] = lambda key, text: None,
+                 imu_wait: float = 0.2):
         self.estimator = estimator
         self.mounts = mounts
-        self.use_imu, self.imu_max_age, self.warn = use_imu, imu_max_age, warn
+        self.use_imu, self.imu_max_age, self.imu_wait, self.warn = use_imu, imu_max_age, imu_wait, warn
         self.cameras: dict[str, CameraModel] = {}
         self.imu: deque[tuple[int, tuple]] = deque(maxlen=400)
-        self.counters = Counter(images=0, dropped=0, rescaled=0, no_camera_info=0, detected=0, poses=0)
+        self.counters = Counter(images=0, dropped=0, rescaled=0, no_camera_info=0, detected=0, poses=0,
+                                held=0, superseded=0)
         self._active_frame: str | None = None
+        self._held: tuple | None = None     # (image, when it came, s)
+        self._imu_heard: float | None = None
 
     @classmethod
     def from_parameters(cls, p: dict, warn: Callable[[str, str], None] = lambda key, text: None) -> ImageStream:
@@ -75,7 +81,7 @@ class ImageStream:
         estimator = PadPoseEstimator(pad, p['corner_refinement'], p['tracking'], solver, track_margin=p['track_margin'])
         mounts = {p['front_camera_frame']: transform(p['front_camera_xyz'], p['front_camera_rpy']),
                   p['bottom_camera_frame']: transform(p['bottom_camera_xyz'], p['bottom_camera_rpy'])}
-        return cls(estimator, mounts, p['use_imu'], p['imu_max_age'], warn)
+        return cls(estimator, mounts, p['use_imu'], p['imu_max_age'], warn, p['imu_wait'])
 
     def camera_info(self, msg) -> None:
         try:
@@ -84,11 +90,50 @@ class ImageStream:
         except ValueError as exc:
             self.warn('camera_info:' + msg.header.frame_id, f'camera_info rejected: {exc}')
 
-    def imu_sample(self, msg) -> None:
+    def imu_sample(self, msg, now: float) -> list:
+        """An IMU sample received at now (s); the held image it completes, analysed, as offer() gives it."""
         if msg.orientation_covariance[0] < 0.0:
-            return  # REP-145: no orientation estimate
+            return []  # REP-145: no orientation estimate
         q = msg.orientation
         self.imu.append((stamp_ns(msg.header), (q.x, q.y, q.z, q.w)))
+        self._imu_heard = now
+        if self._held is not None and self.imu[-1][0] >= stamp_ns(self._held[0].header):
+            return self._release()
+        return []
+
+    def offer(self, msg, now: float) -> list:
+        """An image received at now (s): [(image, (mono8, result) or None)] for the images analysed now. It waits
+        (at most imu_wait) while the IMU is heard but has not reached its stamp yet: a busy node takes its IMU
+        queue late, and without the tilt prior a far marker's pose can come out mirrored. A newer image replaces
+        a held one (counted as superseded), as the one-deep image queue does."""
+        released = self.expire(now)
+        if self._held is not None:
+            self.counters['superseded'] += 1
+            self._held = None
+        waiting = self.use_imu and self._imu_heard is not None and now - self._imu_heard <= self.imu_wait and (
+            not self.imu or self.imu[-1][0] < stamp_ns(msg.header))
+        if waiting and self.imu_wait > 0:
+            self.counters['held'] += 1
+            self._held = (msg, now)
+            return released
+        return released + [(msg, self._analyse(msg))]
+
+    def expire(self, now: float) -> list:
+        """The held image, analysed with what IMU there is, once it has waited imu_wait; else nothing."""
+        if self._held is not None and now - self._held[1] >= self.imu_wait:
+            return self._release()
+        return []
+
+    def _release(self) -> list:
+        msg, self._held = self._held[0], None
+        return [(msg, self._analyse(msg))]
+
+    def _analyse(self, msg) -> tuple[np.ndarray, FrameResult] | None:
+        """image(), with any failure dropping this image (counted, told), never the caller."""
+        try:
+            return self.image(msg)
+        except Exception as exc:  # noqa: BLE001 - one bad frame is dropped, not the node
+            return self._drop('error:' + type(exc).__name__, f'image dropped: {type(exc).__name__}: {exc}')
 
     def image(self, msg) -> tuple[np.ndarray, FrameResult] | None:
         """The image in mono8 and what the estimator made of it, or None (counted, told) if it cannot be used."""

@@ -55,30 +55,27 @@ class Cores:
         self.pad_frame, self.rate = aruco['pad_frame'], ekf['rate']
         self.attitude_variance, self.attitude_max_age = ekf['attitude_variance'], ekf['attitude_max_age']
 
-    def handle(self, topic: str, msg, now: float) -> tuple | None:
-        """Feed one message received at now (s); a pose the image gave: (stamp in s, x, y, z, covariance 6x6)."""
+    def handle(self, topic: str, msg, now: float) -> list[tuple]:
+        """Feed one message received at now (s); the poses of the images analysed on it: (stamp in s, x, y, z)."""
+        analysed = self.stream.expire(now)
         if topic == CAMERA_INFO:
             self.stream.camera_info(msg)
         elif topic == '/ardrone/imu':
-            self.stream.imu_sample(msg)
             self.inputs.imu(msg, now)
+            analysed += self.stream.imu_sample(msg, now)
         elif topic == '/ardrone/velocity':
             self.inputs.velocity(msg, now)
         elif topic == '/ardrone/sonar':
             self.inputs.sonar(msg, now)
         elif topic == IMAGES:
-            try:
-                handled = self.stream.image(msg)
-            except Exception as exc:  # noqa: BLE001 - as the node: one bad frame is dropped and counted, not the run
-                self.stream.counters['dropped'] += 1
-                self.stream.counters[f'image dropped: {type(exc).__name__}: {exc}'] += 1
-                return None
-            if handled is None or handled[1].pose is None:
-                return None
-            pose = handled[1].pose
-            self.inputs.vision(_pose_message(msg.header.stamp, self.pad_frame, pose), now)
-            return (stamp_ns(msg.header) * 1e-9, *(float(v) for v in pose.position))
-        return None
+            analysed += self.stream.offer(msg, now)
+        fixes = []
+        for image, handled in analysed:
+            if handled is not None and handled[1].pose is not None:
+                pose = handled[1].pose
+                self.inputs.vision(_pose_message(image.header.stamp, self.pad_frame, pose), now)
+                fixes.append((stamp_ns(image.header) * 1e-9, *(float(v) for v in pose.position)))
+        return fixes
 
 
 def _pose_message(stamp, frame: str, pose):
@@ -113,8 +110,7 @@ def rerun(bag: Bag, params_file: str | Path, pad_file: str, origin: int | None =
         while tick + step <= now:
             tick += step
             _odometry(cores, tick, origin, series)
-        fix = cores.handle(m.topic, decode(m), now)
-        if fix is not None:
+        for fix in cores.handle(m.topic, decode(m), now):
             series['vision'].append((fix[0] - origin * 1e-9, *fix[1:]))
             latency['vision'].append(now - fix[0])
     series.update(phase=recorded['phase'], truth=recorded['truth'], cmd=recorded['cmd'])
