@@ -51,7 +51,7 @@ class LandingEkfNode(Node):
         self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, navdata)
         self.create_service(Trigger, 'landing_ekf/reset', self.on_reset)
         self.create_timer(1.0 / p['rate'], self.publish)
-        self.create_timer(5.0, lambda: self.get_logger().info(f'counters: {dict(self.filter.counters)}'))
+        self.create_timer(5.0, lambda: self.get_logger().info(f'counters: {self.all_counters()}'))
         # A replayed bag that loops sends the clock back: the history no longer applies.
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(seconds=-1.0), on_clock_change=True),
@@ -69,6 +69,10 @@ class LandingEkfNode(Node):
                                                                       to_value=float(bounds[1]))]
             values[name] = self.declare_parameter(name, default, descriptor).value
         return values
+
+    def all_counters(self) -> dict:
+        """The filter's outcomes (fused, rejected, late, imu_late...) and the refusals of the inputs."""
+        return {**self.filter.counters, **self.counters}
 
     # Inputs -------------------------------------------------------------------------------------------------------
 
@@ -143,7 +147,7 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        node.get_logger().info(f'counters at stop: {dict(node.counters)}')
+        node.get_logger().info(f'counters at stop: {node.all_counters()}')
         executor.remove_node(node)
         node.destroy_node()
         rclpy.try_shutdown()
