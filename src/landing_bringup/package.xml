@@ -3,7 +3,7 @@
 <package format="3">
   <name>landing_bringup</name>
   <version>0.1.0</version>
-  <description>Starts the landing graph, and the commands that measure it: the pose demo and the pose estimator benchmark.</description>
+  <description>Starts the landing graph (the orchestrator land), records, replays and evaluates runs; the pose demo.</description>
   <maintainer email="dev@example.com">landing team</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>

@@ -15,7 +15,7 @@ setup(
     zip_safe=True,
     maintainer='landing team',
     maintainer_email='dev@example.com',
-    description='Starts the landing graph; pose demo and benchmarks.',
+    description='Starts the landing graph, records, replays and evaluates it; the pose demo.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={
@@ -23,12 +23,6 @@ setup(
             'land = landing_bringup.land:main',
             'evaluate = landing_bringup.evaluate:main',
             'pose_demo = landing_bringup.pose_demo:main',
-            'bench_aruco = landing_bringup.bench_aruco:main',
-            'bench_dds = landing_bringup.bench_dds:main',
-            'bench_driver = landing_bringup.bench_driver:main',
-            'bench_sim = landing_bringup.bench_sim:main',
-            'bench_replay = landing_bringup.bench_replay:main',
-            'bench_search_view = landing_bringup.bench_search_view:main',
         ],
     },
 )

@@ -26,7 +26,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Image, Imu
 
-from .processes import executable, free_ports, graph_environment
+from landing_bringup.processes import executable, free_ports, graph_environment
 
 BITS, BLOCK = 12, 40
 

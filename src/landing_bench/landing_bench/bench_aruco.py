@@ -34,7 +34,7 @@ from aruco_pose.pad import Pad, PadMarker
 from aruco_pose.pose import SolverConfig
 from scipy.spatial.transform import Rotation
 
-from .approach import marker_visible
+from landing_bringup.approach import marker_visible
 
 PAPER_HZ = 24.0
 MARKER_ID = 42

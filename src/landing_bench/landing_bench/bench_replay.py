@@ -12,7 +12,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .processes import executable
+from landing_bringup.processes import executable
 
 
 def _land(args: list[str], runs: Path, domain_id: int | None, prefix: str) -> Path:

@@ -1,7 +1,7 @@
 """A small run of the benchmark command: its JSON holds every method, and ours beats OpenCV's defaults."""
 import json
 
-from landing_bringup.bench_aruco import main
+from landing_bench.bench_aruco import main
 
 
 def test_small_benchmark_run_writes_json_and_ranks_methods(tmp_path):

@@ -16,7 +16,7 @@ from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import Image
 
-from .processes import graph_environment
+from landing_bringup.processes import graph_environment
 
 TOPIC = 'bench_dds/image'
 

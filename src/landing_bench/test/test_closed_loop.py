@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from landing_controller.closed_loop import Scenario, simulate
+from landing_bench.closed_loop import Scenario, simulate
 from landing_controller.phases import ControllerConfig
 
 
@@ -214,7 +214,7 @@ def test_a_pad_within_a_metre_of_the_start_is_found_within_15_s(bearing):
 
 
 def test_a_landing_in_the_gusty_room_lands_within_5_cm():
-    from landing_controller.bench import family, paper_scenario
+    from landing_bench.bench_landing import family, paper_scenario
     outcomes = [simulate(paper_scenario(k, family('gusty'))) for k in range(3)]
     assert all(o.landed and not o.unsafe and o.error < 0.05 for o in outcomes), [o.error for o in outcomes]
 

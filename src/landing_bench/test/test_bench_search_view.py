@@ -1,7 +1,7 @@
 """The table the search heights come from: each height reads the marker in its own band of distances only."""
 import json
 
-from landing_bringup.bench_search_view import main
+from landing_bench.bench_search_view import main
 
 
 def test_each_search_height_reads_the_marker_in_its_band_and_not_beyond(tmp_path):

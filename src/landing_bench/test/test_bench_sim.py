@@ -1,7 +1,7 @@
 """bench_sim's table: what counts as landed and unsafe, and time per phase that adds up to the landing time."""
 import pytest
 
-from landing_bringup.bench_sim import _table, worth_keeping
+from landing_bench.bench_sim import _table, worth_keeping
 
 
 def _trial(code, error, phases, unsafe=()):

@@ -19,7 +19,7 @@ from ardrone_sim.motion import BASE_LINK_HEIGHT, Dynamics, MotionModel
 from scipy.spatial.transform import Rotation
 from ardrone_sim.room import Air, FlowError, Gusts
 
-from .phases import ControllerConfig, Estimate, LandingController
+from landing_controller.phases import ControllerConfig, Estimate, LandingController
 
 
 @dataclass

@@ -21,7 +21,7 @@ import numpy as np
 import yaml
 from ament_index_python.packages import get_package_share_directory
 
-from .processes import executable
+from landing_bringup.processes import executable
 
 PAPER = {'runs': 10, 'error_m': 0.06, 'time_s': 16.5}
 
