@@ -2,8 +2,9 @@
 family (config/sim/calm.yaml, indoor.yaml, gusty.yaml: their wind, gusts, flow errors and ground effect): random
 starts within 4 m of the pad at 0.5-1.2 m, any yaw (pads ahead, beside, behind and under the drone), estimate noise
 and latency, the blind stretch's drift, and random occlusions of the marker; and the paper's start (-2.3, -1.5, 0.75)
-on its own, also with 100 ms more odometry latency. Prints success rate, landing error, landing time and time per
-phase; writes JSON."""
+on its own, also with 100 ms more odometry latency. The trials run in parallel on Dask (campaign.py: local workers,
+or a cluster's scheduler). Prints success rate with its 95 % interval, landing error and time percentiles, unsafe
+events and time per phase; writes JSON with every trial and the plots (error histogram, touchdown points, phases)."""
 from __future__ import annotations
 
 import argparse
@@ -11,7 +12,6 @@ import json
 import math
 import sys
 import time
-from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +19,10 @@ from ament_index_python.packages import get_package_share_directory
 from ardrone_sim.room import Air
 from ardrone_sim.scenario import load_scenario
 
+from .campaign import Campaign, summarise, table, write_plots
 from .closed_loop import Scenario, simulate
 
-PAPER = {'error_m': 0.06, 'time_s': 16.5}
+PAPER = {'runs': 10, 'error_m': 0.06, 'time_s': 16.5}
 
 
 def family(name: str) -> dict:
@@ -62,20 +63,20 @@ def paper_scenario(k: int, room: dict, extra_latency: float = 0.0) -> Scenario:
     return Scenario(seed=50_000 + k, latency=0.04 + 0.02 * (k % 3) + extra_latency, **_room(room, rng))
 
 
-def summarise(outcomes) -> dict:
-    landed = [o for o in outcomes if o.landed]
-    per_phase = defaultdict(list)
-    for o in landed:
-        for (t0, phase, _), (t1, _, _) in zip(o.phases, o.phases[1:]):
-            per_phase[phase].append(t1 - t0)
-    errors = np.array([o.error for o in landed]) if landed else np.array([np.nan])
-    times = np.array([o.time for o in landed]) if landed else np.array([np.nan])
-    return {'runs': len(outcomes), 'landed': len(landed), 'success_rate': len(landed) / max(len(outcomes), 1),
-            'unsafe': sum(o.unsafe for o in outcomes), 'aborted': sum(o.aborted for o in outcomes),
-            'error_mean_m': float(np.mean(errors)), 'error_p95_m': float(np.percentile(errors, 95)),
-            'error_max_m': float(np.max(errors)), 'time_mean_s': float(np.mean(times)),
-            'time_p95_s': float(np.percentile(times, 95)),
-            'phase_mean_s': {k: float(np.mean(v)) for k, v in per_phase.items()}}
+SETS = (('random starts', 'random', 0.0), ("paper's start", 'paper', 0.0), ("paper's, +100 ms", 'paper', 0.1))
+
+
+def trial(spec: tuple) -> dict:
+    """One closed-loop landing, (family, kind, extra latency, k), as a campaign's trial: built and flown in the
+    worker, so only the spec and the result cross."""
+    name, kind, extra_latency, k = spec
+    room = family(name)
+    scenario = random_scenario(k, room) if kind == 'random' else paper_scenario(k, room, extra_latency)
+    o = simulate(scenario)
+    return {'landed': o.landed, 'error_m': o.error, 'time_s': o.time, 'touchdown': o.touchdown,
+            'unsafe': ['unsafe touchdown or early contact'] if o.unsafe else [], 'aborted': o.aborted,
+            'phases': [(t, phase) for t, phase, *_ in o.phases], 'max_tilt_command': o.max_tilt_command,
+            'start': list(scenario.start), 'seed': scenario.seed}
 
 
 def main(argv=None) -> int:
@@ -83,38 +84,33 @@ def main(argv=None) -> int:
     parser.add_argument('--runs', type=int, default=1000, help='random starts per family')
     parser.add_argument('--paper-runs', type=int, default=100, help="runs from the paper's start per family")
     parser.add_argument('--families', nargs='+', default=['calm', 'indoor', 'gusty'])
+    parser.add_argument('--workers', type=int, default=None, help='local worker processes (default: one per core)')
+    parser.add_argument('--scheduler', default=None,
+                        help='a Dask scheduler address (tcp://HOST:8786): run on that cluster instead')
     parser.add_argument('--out', default='runs/bench_landing.json')
     args = parser.parse_args(argv)
     start = time.perf_counter()
-    sets = {}
-    for name in args.families:
-        room = family(name)
-        for label, make, count in (('random starts', lambda k: random_scenario(k, room), args.runs),
-                                   ("paper's start", lambda k: paper_scenario(k, room), args.paper_runs),
-                                   ("paper's, +100 ms", lambda k: paper_scenario(k, room, 0.1), args.paper_runs)):
-            outcomes = []
-            for k in range(count):
-                outcomes.append(simulate(make(k)))
-                if (k + 1) % max(1, count // 20) == 0:
-                    print(f'\r{name} {label}: {k + 1}/{count}', end='', file=sys.stderr, flush=True)
-            print(file=sys.stderr)
-            sets[f'{name}: {label}'] = summarise(outcomes)
-    width = max(len(k) for k in sets)
-    print(f'{"set":{width}} {"runs":>5} {"landed":>8} {"unsafe":>6} {"aborted":>7} {"error mean":>11} {"p95":>7} '
-          f'{"max":>7} {"time mean":>10} {"p95":>6}')
-    for name, r in sets.items():
-        print(f'{name:{width}} {r["runs"]:5d} {100 * r["success_rate"]:7.1f}% {r["unsafe"]:6d} {r["aborted"]:7d} '
-              f'{100 * r["error_mean_m"]:8.2f} cm {100 * r["error_p95_m"]:4.1f}cm {100 * r["error_max_m"]:4.1f}cm '
-              f'{r["time_mean_s"]:8.1f} s {r["time_p95_s"]:5.1f}s')
-    print(f'{"paper (2017)":{width}} {10:5d} {100.0:7.1f}% {"":>6} {"":>7} {100 * PAPER["error_m"]:8.2f} cm '
-          f'{"":>7} {"":>7} {PAPER["time_s"]:8.1f} s')
-    for name, r in sets.items():
-        print(f'{name}: mean time per phase ' + ', '.join(f'{k} {v:.1f} s' for k, v in r['phase_mean_s'].items()))
+    sets, trials = {}, {}
+    with Campaign(args.scheduler, args.workers) as campaign:
+        workers = campaign.workers
+        for name in args.families:
+            for label, kind, extra in SETS:
+                count = args.runs if kind == 'random' else args.paper_runs
+                if not count:
+                    continue
+                results = campaign.map(trial, [(name, kind, extra, k) for k in range(count)], f'{name}: {label}')
+                trials[f'{name}: {label}'] = results
+                sets[f'{name}: {label}'] = summarise(results)
+    seconds = time.perf_counter() - start
+    print(table(sets, PAPER))
+    total = sum(r['runs'] for r in sets.values())
+    print(f'{total} trials in {seconds:.0f} s on {workers} workers ({total / seconds * 60:.0f} a minute)')
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({'sets': sets, 'paper': PAPER, 'arguments': vars(args),
-                               'seconds': time.perf_counter() - start}, indent=1))
-    print(f'written {out}')
+    plots = write_plots(sets, trials, out.parent / (out.stem + '_plots'), PAPER)
+    out.write_text(json.dumps({'sets': sets, 'trials': trials, 'paper': PAPER, 'arguments': vars(args),
+                               'workers': workers, 'seconds': seconds}, indent=1))
+    print(f'written {out} and {", ".join(str(p) for p in plots)}')
     return 0
 
 

@@ -53,6 +53,7 @@ class Outcome:
     unsafe: bool                       # touched down more than 0.25 m off, or touched the ground before the land command
     aborted: bool
     max_tilt_command: float
+    touchdown: tuple | None = None     # m, where it came to rest in landing_pad (x, y)
 
 
 FRONT_FY_720P = 1136.0  # px, the front calibration's focal length at 720p
@@ -168,4 +169,5 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
     err = float(np.linalg.norm(s.position[:2])) if s.mode == 'landed' else None
     unsafe = early_contact or (landed and err is not None and err > 0.25)
     return Outcome(landed, err, touchdown_t, controller.history, bool(unsafe),
-                   controller.phase == 'aborted', max_tilt)
+                   controller.phase == 'aborted', max_tilt,
+                   (float(s.position[0]), float(s.position[1])) if s.mode == 'landed' else None)

@@ -1,36 +1,38 @@
-"""bench_sim's table: what counts as landed and unsafe, and time per phase that adds up to the landing time."""
+"""bench_sim's figures: what counts as landed and unsafe, and time per phase that adds up to the landing time."""
 import pytest
 
-from landing_bench.bench_sim import _table, worth_keeping
+from landing_bench.bench_sim import as_trial, worth_keeping
+from landing_bench.campaign import summarise
 
 
-def _trial(code, error, phases, unsafe=()):
+def _summary(code, error, phases, unsafe=()):
     time = phases[-1][0] - phases[1][0] if code == 0 else None
     return {'outcome': 'landed' if code == 0 else 'timeout', 'exit_code': code, 'landing_error_m': error,
             'time_s': time, 'unsafe': list(unsafe), 'phases': phases, 'scenario': {'seed': len(phases)}}
 
 
 def test_phase_times_are_per_landed_run_and_sum_to_its_time():
-    trials = [_trial(0, 0.01, [(0, 'idle'), (4, 'approach'), (6, 'align'), (8, 'descend'), (10, 'landed')]),
-              _trial(0, 0.03, [(0, 'idle'), (3, 'approach'), (5, 'align'), (6, 'relocate'), (9, 'align'),
-                               (10, 'descend'), (13, 'landed')]),
-              _trial(1, None, [(0, 'idle'), (3, 'search'), (63, 'aborted')])]
-    table = _table('set', trials)
+    trials = [as_trial(s) for s in (
+        _summary(0, 0.01, [(0, 'idle'), (4, 'approach'), (6, 'align'), (8, 'descend'), (10, 'landed')]),
+        _summary(0, 0.03, [(0, 'idle'), (3, 'approach'), (5, 'align'), (6, 'relocate'), (9, 'align'),
+                           (10, 'descend'), (13, 'landed')]),
+        _summary(1, None, [(0, 'idle'), (3, 'search'), (63, 'aborted')]))]
+    table = summarise(trials)
     assert (table['runs'], table['landed'], table['unsafe']) == (3, 2, 0)
     assert table['success_rate'] == pytest.approx(2 / 3)
-    assert table['error_mean_m'] == pytest.approx(0.02) and table['error_max_m'] == pytest.approx(0.03)
-    assert table['time_mean_s'] == pytest.approx(8.0)
+    assert table['error_m']['mean'] == pytest.approx(0.02) and table['error_m']['max'] == pytest.approx(0.03)
+    assert table['time_s']['mean'] == pytest.approx(8.0)
     assert table['phase_mean_s'] == pytest.approx({'approach': 2.0, 'align': 2.0, 'relocate': 1.5, 'descend': 2.5})
-    assert sum(table['phase_mean_s'].values()) == pytest.approx(table['time_mean_s'])
-    assert [t['outcome'] for t in table['trials']] == ['landed', 'landed', 'timeout']
-    assert table['trials'][2]['scenario'] == {'seed': 3}
+    assert sum(table['phase_mean_s'].values()) == pytest.approx(table['time_s']['mean'])
+    assert [t['outcome'] for t in trials] == ['landed', 'landed', 'timeout'] and trials[2]['scenario'] == {'seed': 3}
 
 
 def test_an_unsafe_event_or_a_run_without_a_report_counts_as_unsafe():
-    trials = [_trial(0, 0.3, [(0, 'idle'), (1, 'descend'), (3, 'landed')], ['touched down 0.30 m from the pad centre']),
-              {'exit_code': 3}]
-    table = _table('set', trials)
-    assert table['unsafe'] == 2 and table['unsafe_events'][0] == ['touched down 0.30 m from the pad centre']
+    trials = [as_trial(_summary(0, 0.3, [(0, 'idle'), (1, 'descend'), (3, 'landed')],
+                                ['touched down 0.30 m from the pad centre'])), as_trial({'exit_code': 3})]
+    table = summarise(trials)
+    assert table['unsafe'] == 2 and table['unsafe_events'] == [['touched down 0.30 m from the pad centre'],
+                                                                ['no report']]
 
 
 def test_the_run_folders_kept_are_those_that_failed_were_unsafe_or_landed_off_the_mark():

@@ -343,12 +343,12 @@ def _report(monitor: Monitor, outcome: str, code: int, args, run_dir: Path) -> d
     phases = s['phase']
     start = next((t for t, p in phases if p not in ('idle',)), None)
     end = next((t for t, p in phases if p == 'landed'), None)
-    error = None
+    error = touchdown = None
     if code == 0 and s['truth'] and end is not None:  # where the drone was when the controller declared it landed
         x, y = min(s['truth'], key=lambda r: abs(r[0] - end))[1:3]
-        error = math.hypot(x, y)
+        error, touchdown = math.hypot(x, y), [round(x, 4), round(y, 4)]
     summary = {'outcome': outcome, 'exit_code': code,
-               'landing_error_m': None if error is None else round(error, 4),
+               'landing_error_m': None if error is None else round(error, 4), 'touchdown_m': touchdown,
                'unsafe': unsafe_events(s, error),
                'time_s': None if start is None or end is None else round(end - start, 2),
                'phases': [(round(t, 2), p) for t, p in phases]}
