@@ -11,12 +11,11 @@ from aruco_pose.frames import quaternion_xyzw
 from aruco_pose.stream import PARAMETERS as ARUCO_PARAMETERS
 from aruco_pose.stream import ImageStream, ParameterError, stamp_ns
 from landing_bag.bagfile import TYPESTORE, Bag, decode
-from landing_bag.evaluation import IMAGES, TOPICS, add_message, empty_series
+from landing_bag.evaluation import IMAGES, add_message, empty_series
 from landing_ekf.inputs import FilterInputs, filter_config, parameter_specs
 
 CAMERA_INFO = '/ardrone/camera_info'
 HANDLED = {IMAGES, CAMERA_INFO, '/ardrone/imu', '/ardrone/velocity', '/ardrone/sonar'}
-RECORDED = ('phase', 'truth', 'cmd')  # kept from the recording; vision and odometry are the cores' new ones
 
 
 def node_parameters(params_file: str | Path, node: str, specs: dict, **overrides) -> dict:
@@ -91,19 +90,18 @@ def _pose_message(stamp, frame: str, pose):
 
 
 def rerun(bag: Bag, params_file: str | Path, pad_file: str, origin: int | None = None,
-          start: float = 0.0) -> tuple[dict, dict, dict]:
-    """(series, latency, counters) of the cores over the bag from start s into it, keyed like the evaluation's (times
-    in s from origin, ns, by default the bag's start): the recorded phases, truth and commands; the new vision and
-    odometry."""
+          start: float = 0.0) -> tuple[dict, dict, dict, tuple[dict, dict]]:
+    """One pass over the bag: (series, latency, counters) of the cores over it from start s into it, keyed like the
+    evaluation's (times in s from origin, ns, by default the bag's start: the recorded phases, truth and commands,
+    the new vision and odometry), and the whole recording's own (series, latency)."""
     cores = Cores(params_file, pad_file)
     origin = bag.start if origin is None else origin
-    recorded, _ = empty_series()
+    recorded, recorded_latency = empty_series()
     series, latency = empty_series()
-    step, tick = 1.0 / cores.rate, None
-    for m in bag.messages(start):
-        if TOPICS.get(m.topic) in RECORDED:
-            add_message(recorded, {'vision': [], 'odom': []}, m, origin)
-        if m.topic not in HANDLED:
+    step, tick, begin = 1.0 / cores.rate, None, bag.start + int(start * 1e9)
+    for m in bag.messages():
+        add_message(recorded, recorded_latency, m, origin)
+        if m.topic not in HANDLED or m.timestamp < begin:
             continue
         now = m.timestamp * 1e-9
         tick = now if tick is None else tick
@@ -115,7 +113,7 @@ def rerun(bag: Bag, params_file: str | Path, pad_file: str, origin: int | None =
             latency['vision'].append(now - fix[0])
     series.update(phase=recorded['phase'], truth=recorded['truth'], cmd=recorded['cmd'])
     counters = {'aruco_pose': dict(cores.stream.counters), 'landing_ekf': dict(cores.inputs.counters)}
-    return series, latency, counters
+    return series, latency, counters, (recorded, recorded_latency)
 
 
 def _odometry(cores: Cores, tick: float, origin: int, series: dict) -> None:

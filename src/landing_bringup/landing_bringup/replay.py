@@ -82,9 +82,9 @@ def run_offline(args, params: str, pad: str, run_dir: Path) -> int:
     started = time.perf_counter()
     try:
         with Bag(args.replay) as source:
-            recorded, recorded_series = evaluate(Bag(args.replay, [t for t in source.topics if t != IMAGES]),
-                                                 frames=source.counts.get(IMAGES, 0))
-            series, latency, counters = offline.rerun(source, params, pad, start=args.start)
+            series, latency, counters, (recorded_series, recorded_latency) = offline.rerun(
+                source, params, pad, start=args.start)
+            recorded = summarise(recorded_series, recorded_latency, source.counts.get(IMAGES, 0))
             frames, duration = _frames(args, source), source.duration - args.start
     except (BagError, ParameterError) as exc:
         print(f'land: {exc}')
