@@ -10,8 +10,8 @@ Outliers: the normalised innovation squared is checked against the chi-square qu
 measurement's dimension; after `max_rejections` rejections in a row of one kind the next one is accepted with the
 covariance widened to it, so a real jump (a moved pad) is not locked out for ever.
 
-The filter starts uninitialised and initialises on the first vision fix that has an IMU sample near it (the fix's yaw
-less the IMU's is the yaw offset); until then other measurements are ignored (counted). The drone's attitude for each
+The filter starts uninitialised and initialises on the first two vision fixes that agree and have an IMU sample near
+them (the fix's yaw less the IMU's is the yaw offset); until then other measurements are ignored (counted). The drone's attitude for each
 step comes from the IMU sample nearest the step's start; a sample that comes after the filter stepped past it is
 merged in stamp order (a rewind, as for a late measurement) and counted as imu_late.
 """
@@ -118,6 +118,7 @@ class LandingFilter:
         self._order = 0
         self._last_velocity_t = -math.inf
         self._last_sonar_t = -math.inf
+        self._first_fix: _Entry | None = None
         self._imu_t.clear()
         self._imu.clear()
 
@@ -151,11 +152,25 @@ class LandingFilter:
         fix = _Entry(t, self._next(), 'vision', np.array([*position, yaw], float), R)
         if self.initialised:
             return self._add(fix)
-        z, R = self._observed(fix)
-        if len(z) < 4:  # the yaw offset is vision's yaw less the IMU's: it cannot start without the IMU
+        if len(self._observed(fix)[0]) < 4:  # the yaw offset is vision's yaw less the IMU's: not without the IMU
             return self._count('vision_without_imu')
-        self._initialise(t, z, R)
+        first, self._first_fix = self._first_fix, fix
+        if first is None or not self._agree(first, fix):
+            return self._count('vision_waiting_for_a_second')
+        first, second = sorted((first, fix))
+        self._first_fix = None
+        self._initialise(first.t, *self._observed(first))
+        self._add(second)
         return 'initialised'
+
+    def _agree(self, a: _Entry, b: _Entry) -> bool:
+        """Two fixes tell the same position, within their covariances and how far the drone can have flown
+        between them (at twice initial_velocity_sigma): the filter starts on such a pair, not on one fix, which
+        may be a far marker's outlier that would then hold out every good fix after it."""
+        reach = 2 * self.config.initial_velocity_sigma * abs(b.t - a.t)
+        S = a.R[0:3, 0:3] + b.R[0:3, 0:3] + np.eye(3) * reach ** 2
+        d = b.z[:3] - a.z[:3]
+        return float(d @ np.linalg.solve(S, d)) <= self._gates[3]
 
     def add_velocity(self, t: float, body_velocity) -> str:
         if not self.initialised:

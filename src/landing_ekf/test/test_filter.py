@@ -11,6 +11,12 @@ from landing_ekf.model import Attitude
 from landing_ekf.replay import FilterEstimator, in_view, run
 
 
+def _start(f, t, position, yaw, covariance):
+    """Initialise the filter: it starts on two fixes that agree (here one given twice)."""
+    assert f.add_vision(t, position, yaw, covariance) == 'vision_waiting_for_a_second'
+    assert f.add_vision(t, position, yaw, covariance) == 'initialised'
+
+
 def _errors(track):
     a = track.arrays()
     return a, np.linalg.norm(a['position'] - a['true_position'], axis=1)
@@ -59,8 +65,11 @@ def test_outliers_are_rejected_and_a_real_jump_is_followed():
     config = SensorConfig(outliers=[4.0, 8.0])
     estimator = FilterEstimator()
     a, err = _errors(run(estimator, trajectory, sensor_events(trajectory, 12.0, config, seed=3)))
+    clean, _ = _errors(run(FilterEstimator(), trajectory, sensor_events(trajectory, 12.0, SensorConfig(), seed=3)))
     assert estimator.filter.counters['vision_rejected'] >= 2
-    assert err[a['t'] > 1.0].max() < 0.05                    # the 0.7 m outliers never moved the estimate
+    assert np.array_equal(a['t'], clean['t'])                 # the 0.7 m outliers never moved the estimate:
+    assert np.abs(a['position'] - clean['position'])[a['t'] > 1.0].max() < 0.01  # as if they were good fixes
+    assert err[a['t'] > 1.0].max() < 0.06
 
     jumped = FilterEstimator(FilterConfig(max_rejections=3))
     events = sensor_events(trajectory, 12.0, SensorConfig(), seed=4)
@@ -80,7 +89,7 @@ def test_uninitialised_until_vision_and_too_old_measurements_are_counted():
     assert not f.initialised
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 0.2), np.array([0.0, 0.0, model.G])))
     assert f.add_velocity(0.0, (0.1, 0.0, 0.0)) == 'waiting_for_vision' and f.estimate(0.0) is None
-    assert f.add_vision(0.1, (1.0, 2.0, 0.8), 0.5, np.diag([1e-4] * 3 + [1e-3])) == 'initialised'
+    _start(f, 0.1, (1.0, 2.0, 0.8), 0.5, np.diag([1e-4] * 3 + [1e-3]))
     est = f.estimate(0.1)
     np.testing.assert_allclose(est.position, (1.0, 2.0, 0.8))
     assert est.yaw == pytest.approx(0.5, abs=1e-9)            # IMU yaw 0.2 + offset 0.3
@@ -131,7 +140,7 @@ def test_attitude_from_quaternion_round_trip():
 def test_a_fix_far_from_any_imu_sample_corrects_the_position_and_leaves_the_yaw_offset():
     f = LandingFilter()
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 0.2), np.array([0.0, 0.0, model.G])))
-    f.add_vision(0.05, (1.0, 2.0, 0.8), 0.5, np.diag([1e-2] * 3 + [1e-3]))
+    _start(f, 0.05, (1.0, 2.0, 0.8), 0.5, np.diag([1e-2] * 3 + [1e-3]))
     offset = f.ekf.x[model.O]
     # 0.5 s later with no IMU sample near it (navdata lost): the yaw it carries cannot be compared with anything.
     assert f.add_vision(0.55, (1.1, 2.0, 0.8), 2.0, np.diag([1e-4] * 3 + [1e-3])) == 'vision_fused'
@@ -144,18 +153,18 @@ def test_measurements_fused_again_after_a_late_fix_are_counted_once():
     f = LandingFilter()
     for k in range(60):
         f.add_imu(ImuSample(0.01 * k, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
-    f.add_vision(0.0, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3]))
+    _start(f, 0.0, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3]))
     for k in range(1, 26):
         f.add_velocity(0.021 * k, (0.0, 0.0, 0.0))
     assert f.add_vision(0.2, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3])) == 'vision_fused'
-    assert f.counters['late'] == 1 and f.counters['vision_fused'] == 1 and f.counters['velocity_fused'] == 25
+    assert f.counters['late'] == 1 and f.counters['vision_fused'] == 2 and f.counters['velocity_fused'] == 25
 
 
 def test_the_estimate_keeps_the_newest_attitude_while_the_imu_is_late_and_has_none_after():
     # Under load the IMU reached the filter up to 0.45 s late; its yaw is what turns the offset into a heading.
     f = LandingFilter(FilterConfig(imu_max_gap=0.1, attitude_max_age=0.5))
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 1.2), np.array([0.0, 0.0, model.G])))
-    f.add_vision(0.01, (1.0, 2.0, 0.8), 1.5, np.diag([1e-3] * 3 + [1e-3]))
+    _start(f, 0.01, (1.0, 2.0, 0.8), 1.5, np.diag([1e-3] * 3 + [1e-3]))
     assert f.estimate(0.05).yaw == pytest.approx(1.5)
     late = f.estimate(0.35)
     assert late.attitude is not None and late.yaw == pytest.approx(1.5)  # not the offset alone (0.3)
@@ -165,7 +174,7 @@ def test_the_estimate_keeps_the_newest_attitude_while_the_imu_is_late_and_has_no
 def test_the_flow_is_turned_by_the_newest_attitude_and_dropped_without_one():
     f = LandingFilter(FilterConfig(imu_max_gap=0.1, attitude_max_age=0.5))
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 1.2), None))
-    f.add_vision(0.0, (1.0, 2.0, 0.8), 1.2, np.diag([1e-3] * 3 + [1e-4]))
+    _start(f, 0.0, (1.0, 2.0, 0.8), 1.2, np.diag([1e-3] * 3 + [1e-4]))
     for k in range(1, 9):  # forward at 0.5 m/s, 0.2-0.4 s after the last IMU sample: along the IMU's heading
         assert f.add_velocity(0.2 + 0.025 * k, (0.5, 0.0, 0.0)) == 'velocity_fused'
     v = f.estimate(0.4).velocity
@@ -197,7 +206,7 @@ def test_a_late_imu_sample_that_no_step_would_have_used_changes_nothing():
     for k in range(20):
         if k != 10:  # no sample at 0.2: the step from there takes the one at 0.18
             f.add_imu(ImuSample(0.02 * k, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
-    f.add_vision(0.0, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3]))
+    _start(f, 0.0, (1.0, 2.0, 0.8), 0.0, np.diag([1e-3] * 3 + [1e-3]))
     for k in range(1, 15):
         f.add_velocity(0.02 * k, (0.1, 0.0, 0.0))
     before = f.ekf.x.copy()
@@ -205,3 +214,17 @@ def test_a_late_imu_sample_that_no_step_would_have_used_changes_nothing():
     assert np.array_equal(f.ekf.x, before)  # the step from 0.10 used the sample at 0.10, nearer than this one
     assert f.add_imu(ImuSample(0.205, Attitude(0.0, 0.3, 0.0), np.array([3.0, 0.0, model.G]))) == 'imu_late'
     assert not np.array_equal(f.ekf.x, before) and f.counters['imu_late'] == 1
+
+
+def test_the_filter_starts_on_two_fixes_that_agree_not_on_an_outlier():
+    """A far marker's first fixes can be off by a tenth of the range; one that started the filter held out the good
+    fixes after it until max_rejections forced a restart (a replay at 4x: 17 cm off for 2 s)."""
+    f = LandingFilter()
+    for k in range(30):
+        f.add_imu(ImuSample(0.02 * k, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
+    cov = np.diag([0.02 ** 2] * 3 + [1e-3])
+    assert f.add_vision(0.0, (-2.1, -1.2, 0.8), 0.0, cov) == 'vision_waiting_for_a_second'  # 0.35 m off
+    assert f.add_vision(0.1, (-2.3, -1.5, 0.75), 0.0, cov) == 'vision_waiting_for_a_second'
+    assert f.add_vision(0.2, (-2.31, -1.49, 0.75), 0.0, cov) == 'initialised'
+    np.testing.assert_allclose(f.estimate(0.2).position[:2], (-2.3, -1.5), atol=0.02)
+    assert f.counters['vision_waiting_for_a_second'] == 2

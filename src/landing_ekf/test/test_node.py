@@ -186,8 +186,7 @@ def test_bad_messages_are_rejected_counted_and_survived(graph):
     pubs['vision'].publish(pose(stamp=stamp))
     assert _wait(lambda: node.counters['vision_without_imu'] == 1)  # no attitude yet: the yaw offset is unknown
     assert _wait(lambda: node.filter.attitude_at(stamp) is not None, lambda: pubs['imu'].publish(_level(stamp)))
-    pubs['vision'].publish(pose(stamp=stamp))
-    assert _wait(lambda: node.filter.initialised)
+    assert _wait(lambda: node.filter.initialised, lambda: pubs['vision'].publish(pose(stamp=stamp)))  # two agree
     # No IMU since: once its attitude is older than attitude_max_age the heading is unknown and nothing goes out.
     odom = []
     peer.create_subscription(Odometry, 'landing/odom', odom.append, 10)
@@ -231,8 +230,7 @@ def test_time_running_backwards_resets_the_filter(graph):
     fix.pose.pose.orientation.w = 1.0
     fix.pose.covariance = [float(v) for v in (np.eye(6) * 1e-4).reshape(-1)]
     assert tick(100.0, lambda: imu.publish(_level(100.0)) or sim.filter.attitude_at(100.0) is not None)
-    vision.publish(fix)
-    assert tick(100.0, lambda: sim.filter.initialised)
+    assert tick(100.0, lambda: vision.publish(fix) or sim.filter.initialised)  # it starts on two that agree
     assert tick(50.0, lambda: sim.counters['time_jumps'] == 1)  # a replay looped back
     assert not sim.filter.initialised
     executor.remove_node(sim)
