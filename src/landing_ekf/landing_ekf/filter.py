@@ -119,6 +119,7 @@ class LandingFilter:
         self._last_velocity_t = -math.inf
         self._last_sonar_t = -math.inf
         self._first_fix: _Entry | None = None
+        self._kept: list[_Entry] = []     # flow and sonar since that fix
         self._imu_t.clear()
         self._imu.clear()
 
@@ -156,11 +157,13 @@ class LandingFilter:
             return self._count('vision_without_imu')
         first, self._first_fix = self._first_fix, fix
         if first is None or not self._agree(first, fix):
+            self._kept = [e for e in self._kept if e.t >= fix.t]
             return self._count('vision_waiting_for_a_second')
         first, second = sorted((first, fix))
-        self._first_fix = None
+        kept, self._first_fix, self._kept = self._kept, None, []
         self._initialise(first.t, *self._observed(first))
-        self._add(second)
+        for entry in sorted([second] + [e for e in kept if e.t >= first.t]):
+            self._add(entry)
         return 'initialised'
 
     def _agree(self, a: _Entry, b: _Entry) -> bool:
@@ -173,22 +176,29 @@ class LandingFilter:
         return float(d @ np.linalg.solve(S, d)) <= self._gates[3]
 
     def add_velocity(self, t: float, body_velocity) -> str:
-        if not self.initialised:
+        if not self.initialised and self._first_fix is None:
             return self._count('waiting_for_vision')
         if t - self._last_velocity_t < self.config.velocity_min_interval:
             return self._count('velocity_thinned')
         self._last_velocity_t = t
-        return self._add(_Entry(t, self._next(), 'velocity', np.asarray(body_velocity, float), None))
+        return self._add_or_keep(_Entry(t, self._next(), 'velocity', np.asarray(body_velocity, float), None))
 
     def add_sonar(self, t: float, distance: float) -> str:
         if not self.config.sonar_min <= distance <= self.config.sonar_max:
             return self._count('sonar_out_of_range')
-        if not self.initialised:
+        if not self.initialised and self._first_fix is None:
             return self._count('waiting_for_vision')
         if t - self._last_sonar_t < self.config.sonar_min_interval:
             return self._count('sonar_thinned')
         self._last_sonar_t = t
-        return self._add(_Entry(t, self._next(), 'sonar', np.array([distance]), None))
+        return self._add_or_keep(_Entry(t, self._next(), 'sonar', np.array([distance]), None))
+
+    def _add_or_keep(self, entry: _Entry) -> str:
+        """Fused, or, while a first fix waits for a second to agree with it, kept to be fused once they do."""
+        if self.initialised:
+            return self._add(entry)
+        self._kept.append(entry)
+        return self._count('waiting_for_a_second_fix')
 
     # Output -------------------------------------------------------------------------------------------------------
 
