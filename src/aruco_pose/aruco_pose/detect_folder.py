@@ -77,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
             failures += 1
             print(json.dumps({'image': path.name, 'error': str(exc)}))
             continue
-        record = _record(path.name, estimator.process(gray, lens, mount))
+        record = _record(path.name, estimator.process(gray, lens, mount, flying=False))
         if lens is not camera:
             record['calibration_scaled'] = round(lens.width / camera.width, 6)
         print(json.dumps(record))

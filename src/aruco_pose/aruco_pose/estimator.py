@@ -60,9 +60,10 @@ class PadPoseEstimator:
         self.detector.reset()
         self._last_R = None
 
-    def camera_pose(self, gray: np.ndarray, camera: CameraModel,
-                    up: np.ndarray | None = None) -> tuple[Detection, CameraPose | None]:
-        """Detect and solve the optical frame's pose; up is world up in the optical frame (from the IMU) or None."""
+    def camera_pose(self, gray: np.ndarray, camera: CameraModel, up: np.ndarray | None = None,
+                    level_up: np.ndarray | None = None) -> tuple[Detection, CameraPose | None]:
+        """Detect and solve the optical frame's pose; up is world up in the optical frame (from the IMU) or None,
+        level_up the same for a level drone (what a pose without the IMU may not tilt far from)."""
         detection = self.detector.detect(gray, camera.K, camera.D)
         if not len(detection):
             return detection, None
@@ -70,15 +71,18 @@ class PadPoseEstimator:
         obj = np.vstack([m.corners() for m in markers])
         pixels = detection.corners.reshape(-1, 2)
         lone = markers[0] if len(markers) == 1 else None
-        pose = solve(obj, pixels, camera.K, camera.D, self.solver, lone, up, self._last_R)
+        pose = solve(obj, pixels, camera.K, camera.D, self.solver, lone, up, self._last_R, level_up)
         self._last_R = None if pose is None else pose.R
         return detection, pose
 
     def process(self, gray: np.ndarray, camera: CameraModel, T_base_camera: np.ndarray,
-                q_imu=None) -> FrameResult:
-        """Drone pose from one image; T_base_camera is the optical frame in base_link, q_imu the IMU orientation."""
+                q_imu=None, flying: bool = True) -> FrameResult:
+        """Drone pose from one image; T_base_camera is the optical frame in base_link, q_imu the IMU orientation.
+        Flying, a pose without the IMU may not tilt the drone beyond the solver's max_tilt (a camera in a hand is
+        not a drone: detect_folder passes False)."""
         up = None if q_imu is None else up_in_camera(q_imu, T_base_camera[:3, :3])
-        detection, cam = self.camera_pose(gray, camera, up)
+        level_up = T_base_camera[:3, :3].T @ np.array([0.0, 0.0, 1.0]) if flying else None
+        detection, cam = self.camera_pose(gray, camera, up, level_up)
         if cam is None:
             return FrameResult(detection, None)
         return FrameResult(detection, drone_pose(cam, T_base_camera, tuple(int(i) for i in detection.ids)))

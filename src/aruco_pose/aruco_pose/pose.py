@@ -35,12 +35,15 @@ class CameraPose:
 
 @dataclass(frozen=True)
 class SolverConfig:
-    """corner_sigma_px: corner noise floor; tilt_sigma: attitude prior (rad); ambiguity_ratio: IPPE error ratio."""
+    """corner_sigma_px: corner noise floor; tilt_sigma: attitude prior (rad); ambiguity_ratio: IPPE error ratio;
+    max_tilt: without the IMU, the most a candidate may tilt the drone from level (rad: the AR.Drone flies within
+    0.52, and the mirrored solution of a far marker tilts it far more)."""
 
     corner_sigma_px: float = 0.3
     tilt_sigma: float = 0.01
     ambiguity_ratio: float = 1.5
     iterations: int = 1
+    max_tilt: float = 0.7
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -155,8 +158,10 @@ def _residuals(R, t, obj, norm, focal, config, up, sigma_px):
 
 def solve(obj: np.ndarray, pixels: np.ndarray, K: np.ndarray, D: np.ndarray, config: SolverConfig,
           lone_marker: PadMarker | None = None, up: np.ndarray | None = None,
-          last_R: np.ndarray | None = None) -> CameraPose | None:
-    """Pose of the camera from pad points obj (N, 3) seen at pixels (N, 2); None when no pose fits."""
+          last_R: np.ndarray | None = None, level_up: np.ndarray | None = None) -> CameraPose | None:
+    """Pose of the camera from pad points obj (N, 3) seen at pixels (N, 2); None when no pose fits. Without up
+    (the IMU's), level_up (world up in the optical frame of a level drone) leaves out the candidates that would
+    tilt the drone beyond max_tilt."""
     norm = undistort(pixels, K, D)
     focal = float(np.sqrt(K[0, 0] * K[1, 1]))
     ambiguous = False
@@ -167,6 +172,8 @@ def solve(obj: np.ndarray, pixels: np.ndarray, K: np.ndarray, D: np.ndarray, con
         R, t = start
     else:
         candidates = ippe_candidates(obj, pixels, K, D, lone_marker)
+        if level_up is not None:
+            candidates = [c for c in candidates if _angle_between(c[0][:, 2], level_up) <= config.max_tilt]
         if not candidates:
             return None
         R, t, err = candidates[0]
@@ -178,6 +185,10 @@ def solve(obj: np.ndarray, pixels: np.ndarray, K: np.ndarray, D: np.ndarray, con
     if np.any((obj @ pose.R.T + pose.t)[:, 2] <= 0.0):
         return None
     return CameraPose(pose.R, pose.t, pose.cov, pose.rms_px, ambiguous)
+
+
+def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.arccos(np.clip(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)), -1.0, 1.0)))
 
 
 def _angle(Ra: np.ndarray, Rb: np.ndarray) -> float:

@@ -145,3 +145,30 @@ def test_bottom_camera_with_the_imu_p95_within_1_percent_of_range_and_no_flip(bo
         errors.append(np.linalg.norm(result.pose.position - T_pad_base[:3, 3]) / np.linalg.norm(T_pad_camera[:3, 3]))
         rotations.append(np.degrees(Rotation.from_matrix(result.pose.rotation @ T_pad_base[:3, :3].T).magnitude()))
     assert np.percentile(errors, 95) < 0.01 and max(rotations) < 10.0
+
+
+def test_without_the_imu_a_far_markers_mirrored_pose_is_left_out_by_the_drones_tilt(config_dir):
+    """The front camera 3 m from the paper's marker, corners with 0.5 px of noise: IPPE's two solutions fit almost
+    equally, and the wrong one (the drone on the other side of the pad, tilted far over) won 40 times in 300. A
+    flying drone is within max_tilt of level: that candidate is left out."""
+    import cv2
+    from aruco_pose.frames import invert
+    from aruco_pose.pose import SolverConfig, solve
+    cam = camera(config_dir, 'front').scaled(2.0)
+    marker = load_pad(config_dir / 'pads' / 'paper_130mm.yaml').markers[0]
+    obj = marker.corners()
+    level_up = MOUNTS['front'][:3, :3].T @ np.array([0.0, 0.0, 1.0])
+    rng = np.random.default_rng(0)
+    wrong = {False: 0, True: 0}
+    for _ in range(300):
+        T_pad_camera = transform((-2.7 + rng.normal(0, 0.2), -1.5 + rng.normal(0, 0.2), 0.8),
+                                 (rng.normal(0, 0.03), rng.normal(0.05, 0.05), 0.5)) @ MOUNTS['front']
+        T_camera_pad = invert(T_pad_camera)
+        rvec, _ = cv2.Rodrigues(T_camera_pad[:3, :3])
+        pixels, _ = cv2.projectPoints(obj, rvec, T_camera_pad[:3, 3], cam.K, cam.D)
+        pixels = pixels.reshape(-1, 2) + rng.normal(0, 0.5, (4, 2))
+        for flying in wrong:
+            pose = solve(obj, pixels, cam.K, cam.D, SolverConfig(), marker, level_up=level_up if flying else None)
+            position = -pose.R.T @ pose.t
+            wrong[flying] += np.linalg.norm(position - T_pad_camera[:3, 3]) > 0.5
+    assert wrong[False] > 10 and wrong[True] == 0
