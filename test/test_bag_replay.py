@@ -88,8 +88,9 @@ def test_a_replay_at_four_times_real_time_loses_accuracy_gradually(recorded, tmp
     Images wait for the IMU to reach their stamp (without the tilt prior a far marker's pose came out mirrored,
     5.7 m off) and the filter merges late IMU samples in stamp order, so its error grows gradually over the
     offline run of the same bag, where every frame is analysed (whose error is the recording's: the blind stretch
-    before the bottom camera has the pad). Measured: 3.4 -> 3.0-4.4 cm idle, 5.2 -> 7.0 cm beside two CPU
-    burners; before, 22 cm, and 2 m at 8x."""
+    before the bottom camera has the pad). The bound catches a cliff (a mirrored fix, a filter lost: tens of
+    centimetres to metres), not all of the spread a busy machine gives: measured 3.4 -> 3.0-4.4 cm idle, 5.2 -> 7.0
+    and 2.0 -> 4.7 cm beside two CPU burners; before, a mirrored fix 5.4 m off there."""
     folder, _ = recorded
     done = _run([installed('landing_bringup', 'land'), '--replay', str(folder / 'bag'), '--offline', '--no-plots'],
                 tmp_path / 'offline')
@@ -101,7 +102,7 @@ def test_a_replay_at_four_times_real_time_loses_accuracy_gradually(recorded, tmp
     fast = _report(next((tmp_path / 'fast').glob('replay-*')))['replayed']
     assert fast['detections'] >= 0.3 * offline['detections']
     assert fast['vision_error_m']['horizontal']['max'] < 0.3  # no mirrored fix
-    bound = 1.5 * offline['filter_error_m']['horizontal_rmse'] + 0.01
+    bound = 2.0 * offline['filter_error_m']['horizontal_rmse'] + 0.02
     assert fast['filter_error_m']['horizontal_rmse'] < bound, (fast['filter_error_m'], offline['filter_error_m'])
 
 
