@@ -8,7 +8,6 @@ events and time per phase; writes JSON with every trial and the plots (error his
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -19,7 +18,7 @@ from ament_index_python.packages import get_package_share_directory
 from ardrone_sim.room import Air
 from ardrone_sim.scenario import load_scenario
 
-from .campaign import Campaign, summarise, table, write_plots
+from .campaign import Campaign, report, summarise
 from .closed_loop import Scenario, simulate
 
 PAPER = {'runs': 10, 'error_m': 0.06, 'time_s': 16.5}
@@ -101,16 +100,7 @@ def main(argv=None) -> int:
                 results = campaign.map(trial, [(name, kind, extra, k) for k in range(count)], f'{name}: {label}')
                 trials[f'{name}: {label}'] = results
                 sets[f'{name}: {label}'] = summarise(results)
-    seconds = time.perf_counter() - start
-    print(table(sets, PAPER))
-    total = sum(r['runs'] for r in sets.values())
-    print(f'{total} trials in {seconds:.0f} s on {workers} workers ({total / seconds * 60:.0f} a minute)')
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    plots = write_plots(sets, trials, out.parent / (out.stem + '_plots'), PAPER)
-    out.write_text(json.dumps({'sets': sets, 'trials': trials, 'paper': PAPER, 'arguments': vars(args),
-                               'workers': workers, 'seconds': seconds}, indent=1))
-    print(f'written {out} and {", ".join(str(p) for p in plots)}')
+    report(sets, trials, Path(args.out), PAPER, vars(args), workers, time.perf_counter() - start)
     return 0
 
 

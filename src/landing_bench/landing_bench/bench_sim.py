@@ -26,7 +26,7 @@ from ament_index_python.packages import get_package_share_directory
 
 from landing_bringup.processes import executable
 
-from .campaign import Campaign, summarise, table, write_plots
+from .campaign import Campaign, report, summarise
 
 PAPER = {'runs': 10, 'error_m': 0.06, 'time_s': 16.5}
 
@@ -141,15 +141,7 @@ def main(argv=None) -> int:
                 key = f'{name}: {label}'
                 trials[key] = campaign.map(trial, specs, key)
                 sets[key] = summarise(trials[key])
-    seconds = time.perf_counter() - start
-    print(table(sets, PAPER))
-    total = sum(r['runs'] for r in sets.values())
-    print(f'{total} landings in {seconds / 60:.1f} min on {workers} workers ({total / seconds * 3600:.0f} an hour)')
-    out.parent.mkdir(parents=True, exist_ok=True)
-    plots = write_plots(sets, trials, out.parent / (out.stem + '_plots'), PAPER)
-    out.write_text(json.dumps({'sets': sets, 'trials': trials, 'paper': PAPER, 'arguments': vars(args),
-                               'workers': workers, 'seconds': seconds}, indent=1))
-    print(f'written {out} and {", ".join(str(p) for p in plots)}')
+    report(sets, trials, Path(args.out), PAPER, vars(args), workers, time.perf_counter() - start)
     return 0
 
 

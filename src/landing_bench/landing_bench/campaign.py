@@ -11,6 +11,7 @@ unsafe events and aborts, mean time per phase (per landed trial, so they add up 
 phase."""
 from __future__ import annotations
 
+import json
 import math
 import os
 import sys
@@ -168,6 +169,20 @@ def table(sets: dict[str, dict], paper: dict) -> str:
         for error in r['failed'][:3]:
             lines.append(f'{name}: a trial failed: {error}')
     return '\n'.join(lines)
+
+
+def report(sets: dict[str, dict], trials: dict[str, list[dict]], out: Path, paper: dict, arguments: dict,
+           workers: int, seconds: float) -> None:
+    """A finished campaign: the table and its pace printed; the JSON with every trial, and the plots beside it."""
+    print(table(sets, paper))
+    total = sum(r['runs'] for r in sets.values())
+    print(f'{total} trials in {seconds / 60:.1f} min on {workers} workers ({total / seconds * 60:.1f} a minute, '
+          f'{total / seconds * 3600:.0f} an hour)')
+    out.parent.mkdir(parents=True, exist_ok=True)
+    plots = write_plots(sets, trials, out.parent / (out.stem + '_plots'), paper)
+    out.write_text(json.dumps({'sets': sets, 'trials': trials, 'paper': paper, 'arguments': arguments,
+                               'workers': workers, 'seconds': seconds}, indent=1, default=str))
+    print(f'written {out} and {", ".join(str(p) for p in plots)}')
 
 
 def write_plots(sets: dict[str, dict], trials: dict[str, list[dict]], folder: Path, paper: dict) -> list[Path]:
