@@ -10,6 +10,7 @@ aruco_pose:
     use_imu: true                 # fix the marker's tilt with roll and pitch from ardrone/imu
     imu_tilt_sigma_deg: 0.5       # attitude prior, deg
     imu_max_age: 0.1              # largest image-to-IMU stamp gap to use the IMU, s
+    imu_wait: 0.2                 # longest an image waits for the IMU to reach its stamp, s
     pad_frame: landing_pad
     front_camera_frame: ardrone_front_optical
     bottom_camera_frame: ardrone_bottom_optical
