@@ -43,7 +43,9 @@ class Cores:
     """aruco_pose's ImageStream and landing_ekf's FilterInputs wired as the graph wires them: each pose is a fix."""
 
     def __init__(self, params_file: str | Path, pad_file: str):
-        aruco = node_parameters(params_file, 'aruco_pose', ARUCO_PARAMETERS, pad_file=pad_file)
+        # No image waits for the IMU here: the bag holds every frame, and a starved recorder may have written IMU
+        # samples after the images of their time (a waiting image would then be replaced by the next one).
+        aruco = node_parameters(params_file, 'aruco_pose', ARUCO_PARAMETERS, pad_file=pad_file, imu_wait=0.0)
         ekf = node_parameters(params_file, 'landing_ekf', parameter_specs())
         try:
             config = filter_config(ekf)
