@@ -15,7 +15,6 @@ import signal
 import time
 
 import rclpy
-import yaml
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import Twist, TwistStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -37,54 +36,20 @@ from .camera_switch import CameraSwitch
 from .control import Controller
 from .conversions import HOVER, pcmd_from_twist
 from .link import DroneLink
+from .messages import Variances, camera_info_for_image, camera_info_from_yaml, sensor_messages
+from .parameters import CODECS, initial_configs, parameter_specs
 from .navdata import Navdata
 from .video import CaptureClock, DecodedFrame
 
-CODECS = {'360p': 0x81, '720p': 0x83}
 # The commander's QoS (landing_controller/node.py offers the same): liveliness asserted by each message, within a
 # second. A publisher that offers less (every default one) is incompatible with it.
 COMMANDER_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                            liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
                            liveliness_lease_duration=Duration(seconds=1.0))
-ALL_OPTIONS = (1 << 28) - 1
 
 
 class ParameterError(ValueError):
     """A parameter the driver cannot start with; the message names it."""
-
-
-def _scale_centre(c: float, scale: float) -> float:
-    return (c + 0.5) * scale - 0.5  # pixel centres sit at integer coordinates
-
-
-def camera_info_from_yaml(path: str, frame_id: str, scale: float = 1.0) -> CameraInfo:
-    """A CameraInfo from a camera_calibration_parsers YAML, scaled for another stream resolution (2 for 720p)."""
-    with open(path) as f:
-        data = yaml.safe_load(f)
-    k = [float(v) for v in data['camera_matrix']['data']]
-    p = [float(v) for v in data['projection_matrix']['data']]
-    k[0], k[1], k[4] = k[0] * scale, k[1] * scale, k[4] * scale
-    k[2], k[5] = _scale_centre(k[2], scale), _scale_centre(k[5], scale)
-    p[0], p[1], p[3], p[5], p[7] = (v * scale for v in (p[0], p[1], p[3], p[5], p[7]))
-    p[2], p[6] = _scale_centre(p[2], scale), _scale_centre(p[6], scale)
-    msg = CameraInfo(width=round(data['image_width'] * scale), height=round(data['image_height'] * scale),
-                     distortion_model=data.get('distortion_model', 'plumb_bob'))
-    msg.header.frame_id = frame_id
-    msg.k, msg.p = k, p
-    msg.d = [float(v) for v in data['distortion_coefficients']['data']]
-    msg.r = [float(v) for v in data['rectification_matrix']['data']]
-    return msg
-
-
-def camera_info_for_image(path: str, frame_id: str, width: int, height: int) -> CameraInfo:
-    """The calibration in `path` scaled to an image of width x height; ValueError for another aspect ratio."""
-    with open(path) as f:
-        data = yaml.safe_load(f)
-    scale = width / data['image_width']
-    if abs(height / data['image_height'] - scale) > 1e-3 * scale:
-        raise ValueError(f'{path}: calibration {data["image_width"]}x{data["image_height"]} does not fit an image of '
-                         f'{width}x{height} (another aspect ratio)')
-    return camera_info_from_yaml(path, frame_id, scale)
 
 
 class ArdroneDriver(Node):
@@ -105,9 +70,11 @@ class ArdroneDriver(Node):
         self.switch = CameraSwitch('front', p['switch_settle'])
         self._configs_before_switch = 0
         self.capture_clock = CaptureClock(p['video_min_latency'])
+        self.variances = Variances(p['orientation_variance'], p['angular_velocity_variance'],
+                                   p['linear_acceleration_variance'])
         ids = session_ids()
         self.controller = Controller(ids, p['command_timeout'], p['navdata_timeout'],
-                                     initial_configs=self._initial_configs(ids))
+                                     initial_configs=initial_configs(p, ids))
         self.pub = {
             'imu': self.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data),
             'velocity': self.create_publisher(TwistStamped, 'ardrone/velocity', qos_profile_sensor_data),
@@ -145,42 +112,7 @@ class ArdroneDriver(Node):
     # Parameters ---------------------------------------------------------------------------------------------------
 
     def _declare_parameters(self) -> dict:
-        specs = {
-            'drone_ip': ('192.168.1.1', 'address of the drone', None),
-            'at_port': (5556, 'UDP port of AT commands on the drone', (1, 65535)),
-            'navdata_port': (5554, 'UDP port of navdata on the drone', (1, 65535)),
-            'video_port': (5555, 'TCP port of the video stream on the drone', (1, 65535)),
-            'navdata_local_port': (5554, 'local UDP port navdata arrives on (0 = any free port)', (0, 65535)),
-            'navdata_full': (True, 'all navdata options at 200 Hz (false: demo at 15 Hz)', None),
-            'navdata_rate': (50.0, 'ardrone/imu, velocity and sonar published at most this often (as '
-                                   'ardrone_autonomy\'s looprate; 0: every packet, its realtime_navdata), Hz',
-                             (0.0, 1000.0)),
-            'video': (True, 'receive and publish the video stream', None),
-            'video_codec': ('360p', '360p or 720p H.264 stream', None),
-            'euler_angle_max': (0.21, 'largest tilt a full roll/pitch command asks, rad', (0.05, 0.52)),
-            'control_vz_max': (0.7, 'vertical speed of a full gaz command, m/s', (0.2, 2.0)),
-            'control_yaw': (1.75, 'yaw rate of a full yaw command, rad/s', (0.7, 6.11)),
-            'altitude_max': (3.0, 'highest altitude the drone climbs to, m', (0.5, 100.0)),
-            'outdoor': (False, 'outdoor flight (the drone\'s own limits differ)', None),
-            'flight_without_shell': (False, 'flying without the indoor hull', None),
-            'command_timeout': (0.5, 'no cmd_vel for this long -> hover, s', (0.05, 5.0)),
-            'commander_only': (False, 'obey cmd_vel, takeoff and reset only from the landing controller (its '
-                                      'QoS), ignoring and counting every other publisher (land sets it; false: '
-                                      'anyone, for manual flying)', None),
-            'navdata_timeout': (1.0, 'no navdata for this long -> disconnected, s', (0.2, 10.0)),
-            'video_min_latency': (0.075, 'smallest delay from capture to arrival of a frame, s', (0.0, 1.0)),
-            'switch_settle': (0.25, 'frames dropped for this long after a camera switch is acknowledged (the '
-                                    'largest video latency), s', (0.0, 2.0)),
-            'front_calibration': ('', 'front camera calibration YAML (empty: the installed one)', None),
-            'bottom_calibration': ('', 'bottom camera calibration YAML (empty: the installed one)', None),
-            'base_frame': ('base_link', 'frame of Imu, velocity and sonar', None),
-            'front_camera_frame': ('ardrone_front_optical', 'frame_id of front images', None),
-            'bottom_camera_frame': ('ardrone_bottom_optical', 'frame_id of bottom images', None),
-            'orientation_variance': (1e-4, 'Imu orientation variance, rad^2', (1e-9, 10.0)),
-            'angular_velocity_variance': (1e-4, 'Imu angular velocity variance, (rad/s)^2', (1e-9, 10.0)),
-            'linear_acceleration_variance': (1e-2, 'Imu linear acceleration variance, (m/s^2)^2', (1e-9, 100.0)),
-            'velocity_variance': (1e-2, 'optical-flow velocity variance, (m/s)^2', (1e-9, 100.0)),
-        }
+        specs = parameter_specs()
         values = {}
         for name, (default, text, bounds) in specs.items():
             descriptor = ParameterDescriptor(description=text)
@@ -195,21 +127,6 @@ class ArdroneDriver(Node):
             if values[name] and not os.path.isfile(values[name]):
                 raise ParameterError(f'parameter {name}: no file {values[name]!r}')
         return values
-
-    def _initial_configs(self, ids) -> list[tuple[str, object]]:
-        p = self.p
-        session, profile, application = ids
-        return [
-            ('custom:session_id', session), ('custom:profile_id', profile), ('custom:application_id', application),
-            ('general:navdata_demo', not p['navdata_full']),
-            ('general:navdata_options', ALL_OPTIONS if p['navdata_full'] else 65537),
-            ('control:outdoor', p['outdoor']), ('control:flight_without_shell', p['flight_without_shell']),
-            ('control:euler_angle_max', f"{p['euler_angle_max']:.4f}"),
-            ('control:control_vz_max', int(round(p['control_vz_max'] * 1000))),
-            ('control:control_yaw', f"{p['control_yaw']:.4f}"),
-            ('control:altitude_max', int(round(p['altitude_max'] * 1000))),
-            ('video:video_codec', CODECS[p['video_codec']]), ('video:video_channel', 0),
-        ]
 
     # Commands in --------------------------------------------------------------------------------------------------
 
@@ -319,37 +236,10 @@ class ArdroneDriver(Node):
 
     def _publish_sensors(self, packet: Navdata, stamp) -> None:
         """ardrone/imu, ardrone/velocity and ardrone/sonar from one packet, those it has."""
-        frame = self.p['base_frame']
-        att = conversions.attitude(packet)
-        if att is not None:
-            imu = Imu()
-            imu.header.stamp, imu.header.frame_id = stamp, frame
-            imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = att.quaternion()
-            imu.orientation_covariance = _diagonal(self.p['orientation_variance'])
-            gyro, acc = conversions.angular_velocity(packet), conversions.linear_acceleration(packet)
-            if gyro is not None:
-                imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = gyro
-                imu.angular_velocity_covariance = _diagonal(self.p['angular_velocity_variance'])
-            else:
-                imu.angular_velocity_covariance[0] = -1.0
-            if acc is not None:
-                imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = acc
-                imu.linear_acceleration_covariance = _diagonal(self.p['linear_acceleration_variance'])
-            else:
-                imu.linear_acceleration_covariance[0] = -1.0
-            self.pub['imu'].publish(imu)
-        velocity = conversions.velocity(packet)
-        if velocity is not None:
-            twist = TwistStamped()
-            twist.header.stamp, twist.header.frame_id = stamp, frame
-            twist.twist.linear.x, twist.twist.linear.y, twist.twist.linear.z = velocity
-            self.pub['velocity'].publish(twist)
-        sonar = conversions.sonar_range(packet)
-        if sonar is not None:
-            r = Range(radiation_type=Range.ULTRASOUND, field_of_view=0.44, min_range=0.2, max_range=6.0,
-                      range=float(sonar))
-            r.header.stamp, r.header.frame_id = stamp, frame
-            self.pub['sonar'].publish(r)
+        for name, msg in zip(('imu', 'velocity', 'sonar'),
+                             sensor_messages(packet, stamp, self.p['base_frame'], self.variances)):
+            if msg is not None:
+                self.pub[name].publish(msg)
 
     def on_frame(self, frame: DecodedFrame, received: float) -> None:
         try:
@@ -404,10 +294,6 @@ class ArdroneDriver(Node):
     def destroy_node(self):
         self.link.stop()
         return super().destroy_node()
-
-
-def _diagonal(variance: float) -> list[float]:
-    return [variance, 0.0, 0.0, 0.0, variance, 0.0, 0.0, 0.0, variance]
 
 
 def main(args=None) -> int:

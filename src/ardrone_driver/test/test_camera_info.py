@@ -3,7 +3,7 @@ from pathlib import Path
 
 import pytest
 
-from ardrone_driver.node import camera_info_from_yaml
+from ardrone_driver.messages import camera_info_from_yaml
 
 CONFIG = next(p / 'config' for p in Path(__file__).resolve().parents if (p / 'config' / 'camera').is_dir())
 
@@ -29,7 +29,7 @@ def test_shipped_calibrations_are_ardrone_autonomys(name, fx, fy, cx, cy):
 
 def test_each_image_gets_the_camera_info_of_its_own_size():
     """A 720p-configured front camera still sends its first frames at 360p: their camera_info is the 360p one."""
-    from ardrone_driver.node import camera_info_for_image
+    from ardrone_driver.messages import camera_info_for_image
     path = str(CONFIG / 'camera' / 'ardrone_front.yaml')
     for width, height in ((640, 360), (1280, 720)):
         info = camera_info_for_image(path, 'ardrone_front_optical', width, height)

@@ -12,6 +12,9 @@
 - The room and the sensors (room.py): steady wind and random gusts, the optical flow's wandering bias and scale error
   (which the drone's own hover brakes on), an attitude bias, sonar echoes lost, navdata packets lost, a video latency
   that wanders within its range, frames never captured, and the encoder's bitrate.
+- Time: start() runs the threads on the wall clock. Without them, a caller that owns the clock sets `clock` (what
+  the drone's own time reads: the watchdog, the flight clock, navdata and video timestamps) and drives the same
+  steps itself (datagram(), physics_step(), navdata_packet(), capture()), as landing_bringup's lockstep run does.
 """
 from __future__ import annotations
 
@@ -43,6 +46,17 @@ SESSION_KEYS = ('video:', 'general:navdata_options', 'control:', 'custom:')
 
 def _int_float(text: str) -> float:
     return struct.unpack('<f', struct.pack('<i', int(text)))[0]
+
+
+@dataclass(frozen=True)
+class Shot:
+    """A frame as captured: when, on which camera, the drone's state then, whether the markers are in view, and the
+    drone's settings then (the scene reads the video codec from them)."""
+    captured: float
+    channel: int
+    state: object
+    markers: bool
+    settings: dict
 
 
 @dataclass
@@ -94,6 +108,8 @@ class DroneEmulator:
         self.settings: dict[str, str] = {'general:navdata_demo': 'TRUE', 'video:video_channel': '0',
                                          'video:video_codec': '129', 'general:navdata_options': '65537'}
         self.received: deque[str] = deque(maxlen=2000)  # every accepted command, for tests
+        self.clock: Callable[[], float] = time.monotonic
+        self.shot_settings = self.settings  # the settings of the frame being rendered (develop())
         self._noise = np.random.default_rng(config.seed)
         physics_rng = np.random.default_rng([config.seed, 1])
         self.gusts = Gusts(config.air, physics_rng)
@@ -104,7 +120,7 @@ class DroneEmulator:
         self.state_bits = BOOTSTRAP
         self.configured = False
         self.last_sequence = 0
-        self.last_command_time = time.monotonic()
+        self.last_command_time = self.clock()
         self.takeoff_bit = config.start[2] > 0.0  # a drone that starts in the air flies until told to land
         self.pcmd: tuple | None = None
         self.flight_start: float | None = None  # monotonic time of the first progressive PCMD
@@ -112,6 +128,21 @@ class DroneEmulator:
         self.sequence = 0
         self._emergency_edge = False
         self._stop = threading.Event()
+        self._encoder_of: tuple | None = None  # (channel, width, encoder) of capture()
+        self._frame_number = 0
+        self._threads: list[threading.Thread] = []
+        self.ports: tuple[int, int, int] | None = None  # bound by start()
+
+    def _udp(self, port: int) -> socket.socket:
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        s.bind((self.config.host, port))
+        s.settimeout(0.1)
+        return s
+
+    def start(self) -> DroneEmulator:
+        """Open the sockets and start the threads, on the wall clock."""
+        config = self.config
         self._at = self._udp(config.at_port)
         self._nav = self._udp(config.navdata_port)
         self._video = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
@@ -122,15 +153,6 @@ class DroneEmulator:
         self.ports = (self._at.getsockname()[1], self._nav.getsockname()[1], self._video.getsockname()[1])
         self._threads = [threading.Thread(target=f, daemon=True, name=f'emulator-{f.__name__}')
                          for f in (self._at_loop, self._navdata_loop, self._physics_loop, self._video_loop)]
-
-    def _udp(self, port: int) -> socket.socket:
-        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        s.bind((self.config.host, port))
-        s.settimeout(0.1)
-        return s
-
-    def start(self) -> DroneEmulator:
         for thread in self._threads:
             thread.start()
         return self
@@ -139,8 +161,9 @@ class DroneEmulator:
         self._stop.set()
         for thread in self._threads:
             thread.join(timeout=3.0)
-        for s in (self._at, self._nav, self._video):
-            s.close()
+        if self.ports is not None:
+            for s in (self._at, self._nav, self._video):
+                s.close()
 
     # AT commands --------------------------------------------------------------------------------------------------
 
@@ -150,11 +173,15 @@ class DroneEmulator:
                 data, _ = self._at.recvfrom(4096)
             except (socket.timeout, OSError):
                 continue
-            self.stats['at_datagrams'] += 1
-            session_ok = False
-            for text in data.decode('ascii', errors='replace').split('\r'):
-                if text:
-                    session_ok = self._command(text, session_ok)
+            self.datagram(data)
+
+    def datagram(self, data: bytes) -> None:
+        """One UDP datagram of AT commands, each applied in turn."""
+        self.stats['at_datagrams'] += 1
+        session_ok = False
+        for text in data.decode('ascii', errors='replace').split('\r'):
+            if text:
+                session_ok = self._command(text, session_ok)
 
     def _command(self, text: str, session_ok: bool) -> bool:
         """Apply one AT command; returns whether a CONFIG_IDS opened a session for the CONFIG after it."""
@@ -175,7 +202,7 @@ class DroneEmulator:
                 self.stats['at_out_of_sequence'] += 1
                 return session_ok
             self.last_sequence = seq
-            self.last_command_time = time.monotonic()
+            self.last_command_time = self.clock()
             self.received.append(text)
             self.stats['at_' + name] += 1
             return self._apply(name, args[1:], session_ok)
@@ -194,7 +221,7 @@ class DroneEmulator:
             flag = int(args[0])
             self.pcmd = (flag, *(_int_float(a) for a in args[1:5])) if flag & 1 else None
             if self.pcmd and self.flight_start is None:
-                self.flight_start = time.monotonic()
+                self.flight_start = self.clock()
         elif name == 'COMWDG':
             self.state_bits &= ~COM_WATCHDOG
         elif name == 'CTRL' and args and args[0] == '5':
@@ -229,21 +256,25 @@ class DroneEmulator:
 
     def flight_time(self) -> float | None:
         """Seconds since the first progressive PCMD (the disturbances' clock), None before it."""
-        return None if self.flight_start is None else time.monotonic() - self.flight_start
+        return None if self.flight_start is None else self.clock() - self.flight_start
 
     def _physics_loop(self) -> None:
         dt = 1.0 / self.config.physics_rate
         next_step = time.monotonic()
         while not self._stop.is_set():
-            with self.lock:
-                silent = time.monotonic() - self.last_command_time > 2.0
-                if silent:
-                    self.state_bits |= COM_WATCHDOG
-                self._room_step(dt)
-                self.model.step(dt, self.takeoff_bit or (silent and self.model.state.mode != 'landed'),
-                                None if silent else self.pcmd)
+            self.physics_step(dt)
             next_step += dt
             self._stop.wait(max(0.0, next_step - time.monotonic()))
+
+    def physics_step(self, dt: float) -> None:
+        """The room and the drone dt on; 2 s without a command: hover (the drone's watchdog)."""
+        with self.lock:
+            silent = self.clock() - self.last_command_time > 2.0
+            if silent:
+                self.state_bits |= COM_WATCHDOG
+            self._room_step(dt)
+            self.model.step(dt, self.takeoff_bit or (silent and self.model.state.mode != 'landed'),
+                            None if silent else self.pcmd)
 
     def _room_step(self, dt: float) -> None:
         """Advance the air and the flow error by dt and hand them to the motion model (under the lock)."""
@@ -268,18 +299,29 @@ class DroneEmulator:
             now = time.monotonic()
             if self.navdata_client is None or now < next_send:
                 continue
-            full = self.configured and self.settings.get('general:navdata_demo') == 'FALSE'
+            full = self.full_navdata()
             next_send = max(next_send + (1 / 200.0 if full else 1 / 15.0), now - 0.05)
-            packet = self.packet(full)
-            if self.config.disturbances.navdata_lost(self.flight_time()) or (
-                    self.config.navdata_loss > 0.0 and self._noise.random() < self.config.navdata_loss):
-                self.stats['navdata_dropped'] += 1
+            packet = self.navdata_packet()
+            if packet is None:
                 continue
             try:
                 self._nav.sendto(packet, self.navdata_client)
                 self.stats['navdata_sent'] += 1
             except OSError:
                 self.stats['navdata_send_errors'] += 1
+
+    def full_navdata(self) -> bool:
+        """Whether navdata goes out full (200 Hz) rather than demo (15 Hz)."""
+        return self.configured and self.settings.get('general:navdata_demo') == 'FALSE'
+
+    def navdata_packet(self) -> bytes | None:
+        """The next navdata datagram, or None (counted) when a dropout or the link's loss takes it."""
+        packet = self.packet(self.full_navdata())
+        if self.config.disturbances.navdata_lost(self.flight_time()) or (
+                self.config.navdata_loss > 0.0 and self._noise.random() < self.config.navdata_loss):
+            self.stats['navdata_dropped'] += 1
+            return None
+        return packet
 
     def packet(self, full: bool) -> bytes:
         """The next navdata datagram: bootstrap until configured, else demo or full options."""
@@ -310,7 +352,7 @@ class DroneEmulator:
             return encode(state, self.sequence, 1, options)
 
     def _full_options(self, s) -> dict:
-        now = time.monotonic()
+        now = self.clock()
         force = self.model.specific_force() + self._noise.normal(0, self.config.accel_sigma, 3)
         accs = list(force * 1000.0 / 9.80665)  # mg, the drone's body axes
         sonar = max(0.0, s.position[2] + BASE_LINK_HEIGHT + self._noise.normal(0, self.config.sonar_sigma))
@@ -343,37 +385,17 @@ class DroneEmulator:
         if self.replay:
             self._replay_video(conn)
             return
-        encoder, channel, number = None, None, 0
         pending: deque[tuple[float, float, bytes]] = deque()  # capture time, latency, PaVE frame
         period = 1.0 / self.config.video_fps
         next_frame = time.monotonic()
+        self._encoder_of = None  # a new client starts on an IDR frame
         while not self._stop.is_set():
             now = time.monotonic()
             if now >= next_frame and self.frame_source is not None:
                 # A frame that took longer than the period to make delays the next: no burst to catch up
                 next_frame = next_frame + period if next_frame + period > now else now + period
-                latency = self.latency.step(period)
-                if self.config.frame_loss > 0.0 and self._video_rng.random() < self.config.frame_loss:
-                    self.stats['video_frames_lost'] += 1
-                    continue
-                wanted = int(self.settings.get('video:video_channel', '0'))
-                with self.lock:
-                    state = copy.deepcopy(self.model.state)
-                try:
-                    image = self.frame_source(wanted, state,
-                                              not self.config.disturbances.occluded(wanted, self.flight_time()))
-                except Exception as exc:  # noqa: BLE001 - a pluggable source: one bad frame must not end the stream
-                    self.stats['video_frame_errors'] += 1
-                    self.last_frame_error = f'{type(exc).__name__}: {exc}'
-                    continue
-                if image is not None:
-                    if encoder is None or wanted != channel or encoder.width != image.shape[1]:
-                        encoder, channel = self._encoder(image.shape[1], image.shape[0]), wanted
-                    for packet in encoder.encode(av.VideoFrame.from_ndarray(image, format='rgb24')):
-                        number += 1
-                        frame = pack_frame(bytes(packet), number, int(now * 1000), packet.is_keyframe,
-                                           image.shape[1], image.shape[0], stream_id=channel)
-                        pending.append((now, latency, frame))
+                latency, frames = self.capture(period)
+                pending.extend((now, latency, frame) for frame in frames)
             while pending and time.monotonic() - pending[0][0] >= pending[0][1]:
                 try:
                     conn.sendall(pending.popleft()[2])
@@ -381,6 +403,46 @@ class DroneEmulator:
                 except OSError:
                     return
             self._stop.wait(0.002)
+
+    def capture(self, period: float) -> tuple[float, list[bytes]]:
+        """One frame period: (the latency this frame will have, its PaVE frames: none when it is lost or not
+        rendered), captured now on the camera video:video_channel picks, stamped with clock()."""
+        latency, shot = self.shoot(period)
+        return latency, [] if shot is None else self.develop(shot)
+
+    def shoot(self, period: float) -> tuple[float, Shot | None]:
+        """The capture half of capture(): the latency, and what the frame is to show (None: lost)."""
+        latency = self.latency.step(period)
+        if self.config.frame_loss > 0.0 and self._video_rng.random() < self.config.frame_loss:
+            self.stats['video_frames_lost'] += 1
+            return latency, None
+        channel = int(self.settings.get('video:video_channel', '0'))
+        with self.lock:
+            state = copy.deepcopy(self.model.state)
+        markers = not self.config.disturbances.occluded(channel, self.flight_time())
+        return latency, Shot(self.clock(), channel, state, markers, dict(self.settings))
+
+    def develop(self, shot: Shot) -> list[bytes]:
+        """The rendering half: the shot's image, H.264-encoded, as PaVE frames. Shots must be developed in the order
+        they were taken (the encoder and the scene's noise run on), on any one thread."""
+        self.shot_settings = shot.settings
+        try:
+            image = self.frame_source(shot.channel, shot.state, shot.markers)
+        except Exception as exc:  # noqa: BLE001 - a pluggable source: one bad frame must not end the stream
+            self.stats['video_frame_errors'] += 1
+            self.last_frame_error = f'{type(exc).__name__}: {exc}'
+            return []
+        if image is None:
+            return []
+        height, width = image.shape[:2]
+        if self._encoder_of is None or self._encoder_of[:2] != (shot.channel, width):
+            self._encoder_of = (shot.channel, width, self._encoder(width, height))
+        frames = []
+        for packet in self._encoder_of[2].encode(av.VideoFrame.from_ndarray(image, format='rgb24')):
+            self._frame_number += 1
+            frames.append(pack_frame(bytes(packet), self._frame_number, int(shot.captured * 1000),
+                                     packet.is_keyframe, width, height, stream_id=shot.channel))
+        return frames
 
     def _replay_video(self, conn: socket.socket) -> None:
         period, k = 1.0 / self.config.video_fps, 0

@@ -6,6 +6,7 @@ them; supersampling gives the antialiased edge a real lens would. Optional blur 
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Protocol, Sequence
 
@@ -67,8 +68,10 @@ def _marker_cells(pad: Pad, marker: PadMarker) -> _MarkerCells:
                         float(marker.size), cells)
 
 
+@functools.lru_cache(maxsize=4)
 def _floor_texture(seed: int, size: int = 2048) -> np.ndarray:
-    """A mid-grey, low-contrast random texture (like carpet or concrete) that tiles seamlessly, size x size texels."""
+    """A mid-grey, low-contrast random texture (like carpet or concrete) that tiles seamlessly, size x size texels;
+    made once per seed (0.6 s) and shared, read-only, by every renderer of the process."""
     rng = np.random.default_rng(seed)
     f = np.fft.fftfreq(size)
     radius = np.hypot(f[:, None], f[None, :])
@@ -77,7 +80,9 @@ def _floor_texture(seed: int, size: int = 2048) -> np.ndarray:
     spectrum[0, 0] = 0.0
     tex = np.real(np.fft.ifft2(spectrum))
     tex *= 22.0 / tex.std()
-    return np.clip(110.0 + tex, 40.0, 175.0).astype(np.float32)
+    texture = np.clip(110.0 + tex, 40.0, 175.0).astype(np.float32)
+    texture.flags.writeable = False
+    return texture
 
 
 class PadRenderer:

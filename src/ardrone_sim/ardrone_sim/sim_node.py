@@ -2,11 +2,9 @@
 its cameras rendering the pad, and the ground truth on sim/ground_truth (for scoring only)."""
 from __future__ import annotations
 
-import math
 import signal
 from pathlib import Path
 
-import numpy as np
 import rclpy
 from ament_index_python.packages import get_package_share_directory
 from nav_msgs.msg import Odometry
@@ -14,13 +12,9 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from scipy.spatial.transform import Rotation
 
-from .emulator import DroneEmulator, EmulatorConfig
-from .motion import BASE_LINK_HEIGHT
-from .room import Air
-from .scenario import ScenarioError, load_scenario
-from .scene import CameraScene, load_camera, load_pad
+from .build import emulator_from_scenario, truth_message
+from .scenario import ScenarioError
 
 
 class SimNode(Node):
@@ -35,26 +29,9 @@ class SimNode(Node):
             ('navdata_port', 5554, 'UDP port of navdata (the drone\'s 5554)'),
             ('video_port', 5555, 'TCP port of the video stream (the drone\'s 5555)'))]
         try:
-            sc = load_scenario(path)
+            self.emulator = emulator_from_scenario(path, host, tuple(ports))
         except ScenarioError as exc:
             raise ValueError(f'parameter scenario: {exc}') from exc
-        pad_path = Path(sc.pad) if Path(sc.pad).is_absolute() else share / 'pads' / sc.pad
-        front = load_camera(share / 'camera' / 'ardrone_front.yaml')
-        self.emulator = DroneEmulator(
-            EmulatorConfig(host, *ports, sc.video_fps, sc.video_latency, start=tuple(sc.start),
-                           start_yaw=sc.yaw, flow_sigma=sc.flow_sigma, flow_bias=tuple(sc.flow_bias),
-                           attitude_sigma=sc.attitude_sigma, accel_sigma=sc.accel_sigma, sonar_sigma=sc.sonar_sigma,
-                           seed=sc.seed, disturbances=sc.disturbances(),
-                           air=Air(tuple(sc.wind), sc.gust_sigma, sc.gust_tau), flow_bias_walk=sc.flow_bias_walk,
-                           flow_scale=sc.flow_scale, attitude_bias=tuple(sc.attitude_bias),
-                           sonar_dropout=sc.sonar_dropout, navdata_loss=sc.navdata_loss,
-                           video_latency_max=sc.video_latency_max, frame_loss=sc.frame_loss,
-                           video_bitrate=sc.video_bitrate, ground_effect_height=sc.ground_effect_height))
-        self.emulator.frame_source = CameraScene(
-            load_pad(pad_path), front, load_camera(share / 'camera' / 'ardrone_bottom.yaml'), noise=sc.image_noise,
-            seed=sc.seed, front_hd=load_camera(share / 'camera' / 'ardrone_front.yaml', 2.0),
-            codec=lambda: int(self.emulator.settings.get('video:video_codec', '129')), exposure=sc.exposure,
-            gain_range=tuple(sc.gain_range), frame_period=1.0 / sc.video_fps)
         self.truth = self.create_publisher(Odometry, 'sim/ground_truth', 10)
         self.create_timer(0.02, self.publish_truth)
         self._frame_errors = 0
@@ -64,23 +41,7 @@ class SimNode(Node):
                                f'{self.emulator.ports[1]}, video {self.emulator.ports[2]}')
 
     def publish_truth(self) -> None:
-        with self.emulator.lock:
-            s = self.emulator.model.state
-            position, velocity = s.position.copy(), s.velocity.copy()
-            rpy = (s.phi, -s.theta, -s.psi)
-            mode = s.mode
-        msg = Odometry()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id, msg.child_frame_id = 'landing_pad', 'base_link'
-        p = msg.pose.pose.position
-        p.x, p.y, p.z = float(position[0]), float(position[1]), float(position[2] + BASE_LINK_HEIGHT)
-        q = Rotation.from_euler('xyz', rpy).as_quat()
-        o = msg.pose.pose.orientation
-        o.x, o.y, o.z, o.w = (float(v) for v in q)
-        body = Rotation.from_euler('xyz', rpy).as_matrix().T @ velocity
-        msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in body)
-        msg.pose.covariance[0] = 0.0 if mode != 'emergency' else math.inf
-        self.truth.publish(msg)
+        self.truth.publish(truth_message(self.emulator, self.get_clock().now().to_msg()))
 
     def report_frame_errors(self) -> None:
         """A warning when the renderer failed on a frame since the last look (the stream goes on without it)."""

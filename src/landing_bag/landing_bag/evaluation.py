@@ -18,7 +18,7 @@ def _stamp(header) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
-def _odometry_row(t: float, msg) -> tuple:
+def odometry_row(t: float, msg) -> tuple:
     """Position, yaw, body velocity (x, y) and the x position sigma: the row land's report keeps."""
     p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
     yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
@@ -63,7 +63,7 @@ def _add(series: dict, latency: dict, key: str, m: BagMessage, start: int) -> No
         latency['vision'].append(received - t)
     else:
         t = (_stamp(msg.header) - start) * 1e-9
-        series[key].append(_odometry_row(t, msg))
+        series[key].append(odometry_row(t, msg))
         if key == 'odom':
             latency['odom'].append(received - t)
 

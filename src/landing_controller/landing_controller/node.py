@@ -3,7 +3,6 @@ ardrone/takeoff, ardrone/land, the ardrone/camera service, landing/phase; offers
 the logic is phases.py's."""
 from __future__ import annotations
 
-import dataclasses
 import math
 import signal
 
@@ -18,12 +17,12 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import LivelinessPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
-from rclpy.time import Time
 from sensor_msgs.msg import BatteryState, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
-from .guidance import DroneLimits
+from .readings import altitude_of, estimate_from_odometry, flow_of, heading_of
+from .parameters import controller_config, parameter_specs
 from .phases import ControllerConfig, Estimate, LandingController
 
 # The commander's QoS, the one ardrone_driver's commander_only obeys (ardrone_driver/node.py has the same): each
@@ -31,57 +30,6 @@ from .phases import ControllerConfig, Estimate, LandingController
 COMMANDER_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                            liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
                            liveliness_lease_duration=Duration(seconds=1.0))
-
-RANGES = {  # parameter: (low, high); every float and int field of ControllerConfig has one
-    'approach_altitude': (0.3, 3.0), 'search_altitude': (0.3, 5.0), 'switch_distance': (0.1, 5.0),
-    'acceptance_radius': (0.01, 1.0), 'retreat_radius': (0.02, 2.0), 'still_speed': (0.01, 1.0),
-    'still_time': (0.0, 10.0), 'descent_rate': (0.05, 1.5), 'cutoff_height': (0.05, 1.0),
-    'approach_speed': (0.1, 3.0), 'kp': (0.0, 20.0), 'ki': (0.0, 10.0), 'kd': (0.0, 20.0),
-    'integral_limit': (0.0, 5.0), 'integral_zone': (0.0, 10.0), 'max_accel': (0.1, 10.0), 'kp_z': (0.0, 10.0),
-    'kp_yaw': (0.0, 10.0),
-    'search_yaw_rate': (0.05, 3.0), 'search_climb_time': (0.0, 30.0), 'search_look_time': (0.0, 30.0),
-    'search_wide_altitude': (0.3, 3.0), 'search_wide_yaw_rate': (0.05, 3.0), 'search_brake': (0.0, 10.0),
-    'search_hold_kp': (0.0, 10.0), 'search_hold_reach': (0.05, 10.0),
-    'touchdown_radius': (0.005, 0.5), 'touchdown_speed': (0.005, 1.0), 'touchdown_lead': (0.0, 2.0),
-    'touchdown_sigma': (0.001, 1.0), 'centre_timeout': (0.5, 60.0), 'final_descent_rate': (0.05, 1.5),
-    'vz_response': (0.05, 5.0), 'response_lag': (0.0, 1.0), 'land_height': (0.0, 1.0), 'land_lead': (0.0, 1.0),
-    'switch_speed': (0.05, 3.0), 'slow_distance': (0.0, 5.0), 'front_view_down': (0.05, 1.0),
-    'front_view_side': (0.05, 1.2), 'dropout_time': (0.0, 30.0),
-    'view_ahead': (-0.5, 0.5), 'transit_kp': (0.0, 20.0), 'transit_ki': (0.0, 10.0), 'transit_kd': (0.0, 20.0),
-    'search_kp_z': (0.05, 5.0), 'search_step_time': (0.05, 10.0), 'search_pause_time': (0.0, 10.0),
-    'search_low_altitude': (0.25, 3.0), 'search_mid_altitude': (0.25, 3.0), 'search_far_altitude': (0.25, 3.0),
-    'sigma_known': (0.01, 5.0),
-    'descend_sigma_max': (0.005, 1.0), 'lost_sigma': (0.01, 5.0), 'lost_hold': (0.0, 30.0),
-    'unseen_sigma': (0.005, 1.0), 'bottom_view': (0.01, 2.0), 'blind_time': (0.1, 30.0), 'relocate_step': (0.05, 2.0),
-    'relocate_leg_time': (0.5, 30.0), 'relocate_look_time': (0.0, 60.0),
-    'max_retries': (0, 20), 'estimate_timeout': (0.05, 5.0), 'takeoff_timeout': (1.0, 120.0),
-    'search_timeout': (1.0, 600.0), 'approach_timeout': (1.0, 600.0), 'align_timeout': (1.0, 600.0),
-    'relocate_timeout': (1.0, 600.0), 'descend_timeout': (1.0, 600.0), 'touchdown_timeout': (0.5, 60.0),
-    'battery_min': (0.0, 0.9), 'command_rate_limit': (0.1, 100.0), 'geofence': (0.5, 100.0),
-}
-LIMIT_RANGES = {'euler_angle_max': (0.05, 0.52), 'control_vz_max': (0.2, 2.0), 'control_yaw': (0.7, 6.11),
-                'c1': (0.1, 5.0)}
-
-
-def estimate_from_odometry(msg: Odometry) -> Estimate | None:
-    """Position, pad-frame velocity (the twist is in base_link), yaw and horizontal sigma; None if not finite."""
-    p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
-    values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z)
-    cov = np.array(msg.pose.covariance, float).reshape(6, 6)
-    if not all(math.isfinite(x) for x in values) or not np.all(np.isfinite(cov)):
-        return None
-    x, y, z, w = q.x, q.y, q.z, q.w
-    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-    sigma = float(math.sqrt(max(np.linalg.eigvalsh(cov[0:2, 0:2]).max(), 0.0)))
-    return Estimate(Time.from_msg(msg.header.stamp).nanoseconds * 1e-9, np.array([p.x, p.y, p.z]),
-                    R @ np.array([v.x, v.y, v.z]), yaw_of(q), sigma)
-
-
-def yaw_of(q) -> float:
-    """The yaw (about z, REP-103) of a unit quaternion message."""
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
 
 
 class LandingControllerNode(Node):
@@ -113,22 +61,15 @@ class LandingControllerNode(Node):
         self.camera_requests: list[bool] = []
 
     def _declare_parameters(self) -> ControllerConfig:
-        defaults = ControllerConfig()
-        values = {}
-        specs = {f.name: getattr(defaults, f.name) for f in dataclasses.fields(defaults) if f.name != 'limits'}
-        for name, default in specs.items():
-            values[name] = self._declare(name, default, RANGES.get(name))
-        limits = {f.name: self._declare(f.name, getattr(defaults.limits, f.name), LIMIT_RANGES[f.name])
-                  for f in dataclasses.fields(defaults.limits)}
-        self._declare('rate', 25.0, (1.0, 200.0))
-        if values['failsafe'] not in ('land', 'hover'):
-            raise ParameterException(f"parameter failsafe: {values['failsafe']!r} is not land or hover", [])
-        if values['retreat_radius'] <= values['acceptance_radius']:
-            raise ParameterException('parameter retreat_radius: must exceed acceptance_radius', [])
-        return ControllerConfig(**values, limits=DroneLimits(**limits))
+        values = {name: self._declare(name, default, text, bounds)
+                  for name, (default, text, bounds) in parameter_specs().items()}
+        try:
+            return controller_config(values)
+        except ValueError as exc:
+            raise ParameterException(str(exc), []) from exc
 
-    def _declare(self, name, default, bounds):
-        descriptor = ParameterDescriptor(description=f'landing controller: {name.replace("_", " ")}')
+    def _declare(self, name, default, text, bounds):
+        descriptor = ParameterDescriptor(description=text)
         if isinstance(default, bool) or bounds is None:
             pass
         elif isinstance(default, int):
@@ -150,19 +91,13 @@ class LandingControllerNode(Node):
             self.battery = msg.percentage
 
     def on_sonar(self, msg: Range) -> None:
-        valid = math.isfinite(msg.range) and msg.min_range <= msg.range <= msg.max_range
-        self.altitude = msg.range if valid else None
+        self.altitude = altitude_of(msg)
 
     def on_velocity(self, msg: TwistStamped) -> None:
-        """The drone's own flow velocity (body forward, left), to brake on while searching."""
-        v = msg.twist.linear
-        self.flow = np.array([v.x, v.y]) if math.isfinite(v.x) and math.isfinite(v.y) else None
+        self.flow = flow_of(msg)
 
     def on_imu(self, msg: Imu) -> None:
-        """The drone's heading (the IMU's yaw), to hold position on the flow while searching."""
-        q = msg.orientation
-        known = all(math.isfinite(v) for v in (q.x, q.y, q.z, q.w)) and msg.orientation_covariance[0] >= 0
-        self.heading = yaw_of(q) if known else None
+        self.heading = heading_of(msg)
 
     def on_start(self, _request, response):
         response.success = self.controller.start()

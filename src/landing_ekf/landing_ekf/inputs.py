@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from nav_msgs.msg import Odometry
 from scipy.spatial.transform import Rotation
 
 from . import model
@@ -229,3 +230,17 @@ def odometry_fields(est: Estimate, attitude_variance: float) -> OdometryFields:
     tcov[3, 3] = tcov[4, 4] = tcov[5, 5] = 1e-4
     orientation = tuple(float(v) for v in Rotation.from_matrix(R).as_quat())
     return OdometryFields(np.asarray(est.position, float), orientation, cov, R.T @ est.velocity, tcov)
+
+
+def odometry_message(odom: OdometryFields, angular: tuple, stamp, pad_frame: str, base_frame: str) -> Odometry:
+    """landing/odom as the node publishes it: the fields, the newest angular rate, stamped and framed."""
+    msg = Odometry()
+    msg.header.stamp, msg.header.frame_id, msg.child_frame_id = stamp, pad_frame, base_frame
+    pose = msg.pose.pose
+    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in odom.position)
+    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = odom.orientation
+    msg.pose.covariance = [float(v) for v in odom.pose_covariance.reshape(-1)]
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in odom.linear)
+    msg.twist.twist.angular.x, msg.twist.twist.angular.y, msg.twist.twist.angular.z = angular
+    msg.twist.covariance = [float(v) for v in odom.twist_covariance.reshape(-1)]
+    return msg

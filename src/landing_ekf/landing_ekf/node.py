@@ -23,7 +23,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
 
-from .inputs import FilterInputs, filter_config, parameter_specs
+from .inputs import FilterInputs, filter_config, odometry_message, parameter_specs
 
 
 class LandingEkfNode(Node):
@@ -113,16 +113,8 @@ class LandingEkfNode(Node):
                                     self.p['attitude_max_age'])
         if odom is None:
             return
-        msg = Odometry()
-        msg.header.stamp, msg.header.frame_id, msg.child_frame_id = now_time.to_msg(), self.p['pad_frame'], \
-            self.p['base_frame']
-        pose = msg.pose.pose
-        pose.position.x, pose.position.y, pose.position.z = (float(v) for v in odom.position)
-        pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = odom.orientation
-        msg.pose.covariance = [float(v) for v in odom.pose_covariance.reshape(-1)]
-        msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in odom.linear)
-        msg.twist.twist.angular.x, msg.twist.twist.angular.y, msg.twist.twist.angular.z = self.inputs.angular
-        msg.twist.covariance = [float(v) for v in odom.twist_covariance.reshape(-1)]
+        msg = odometry_message(odom, self.inputs.angular, now_time.to_msg(), self.p['pad_frame'],
+                               self.p['base_frame'])
         self.odom_pub.publish(msg)
 
 

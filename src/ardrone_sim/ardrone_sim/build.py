@@ -1,0 +1,70 @@
+"""The emulated drone of a scenario file, its cameras rendering the scenario's pad, and its true pose as
+sim/ground_truth: what the simulator node runs on its sockets, and what landing_bringup's lockstep run drives on its
+own clock."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ament_index_python.packages import get_package_share_directory
+from nav_msgs.msg import Odometry
+from scipy.spatial.transform import Rotation
+
+from .emulator import DroneEmulator, EmulatorConfig
+from .motion import BASE_LINK_HEIGHT
+from .room import Air
+from .scenario import SimScenario, load_scenario
+from .scene import CameraScene, load_camera, load_pad
+
+
+def emulator_from_scenario(path: str | Path, host: str = '127.0.0.1',
+                           ports: tuple[int, int, int] = (0, 0, 0)) -> DroneEmulator:
+    """The scenario's drone, room, sensors and pad (a relative pad path is one of the installed pads); raises
+    ScenarioError naming what is wrong with the file."""
+    share = Path(get_package_share_directory('ardrone_sim'))
+    sc = load_scenario(path)
+    emulator = DroneEmulator(
+        EmulatorConfig(host, *ports, sc.video_fps, sc.video_latency, start=tuple(sc.start),
+                       start_yaw=sc.yaw, flow_sigma=sc.flow_sigma, flow_bias=tuple(sc.flow_bias),
+                       attitude_sigma=sc.attitude_sigma, accel_sigma=sc.accel_sigma, sonar_sigma=sc.sonar_sigma,
+                       seed=sc.seed, disturbances=sc.disturbances(),
+                       air=Air(tuple(sc.wind), sc.gust_sigma, sc.gust_tau), flow_bias_walk=sc.flow_bias_walk,
+                       flow_scale=sc.flow_scale, attitude_bias=tuple(sc.attitude_bias),
+                       sonar_dropout=sc.sonar_dropout, navdata_loss=sc.navdata_loss,
+                       video_latency_max=sc.video_latency_max, frame_loss=sc.frame_loss,
+                       video_bitrate=sc.video_bitrate, ground_effect_height=sc.ground_effect_height))
+    front = load_camera(share / 'camera' / 'ardrone_front.yaml')
+    emulator.frame_source = CameraScene(
+        load_pad(scenario_pad(sc)), front, load_camera(share / 'camera' / 'ardrone_bottom.yaml'), noise=sc.image_noise,
+        seed=sc.seed, front_hd=load_camera(share / 'camera' / 'ardrone_front.yaml', 2.0),
+        codec=lambda: int(emulator.shot_settings.get('video:video_codec', '129')), exposure=sc.exposure,
+        gain_range=tuple(sc.gain_range), frame_period=1.0 / sc.video_fps)
+    return emulator
+
+
+def scenario_pad(sc: SimScenario) -> str:
+    """The pad file a scenario names: as given when absolute, else one of the installed pads."""
+    if Path(sc.pad).is_absolute():
+        return sc.pad
+    return str(Path(get_package_share_directory('ardrone_sim'), 'pads', sc.pad))
+
+
+def truth_message(emulator: DroneEmulator, stamp) -> Odometry:
+    """sim/ground_truth: base_link in landing_pad, the twist in base_link; an infinite covariance in emergency."""
+    with emulator.lock:
+        s = emulator.model.state
+        position, velocity = s.position.copy(), s.velocity.copy()
+        rpy = (s.phi, -s.theta, -s.psi)
+        mode = s.mode
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id, msg.child_frame_id = 'landing_pad', 'base_link'
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = float(position[0]), float(position[1]), float(position[2] + BASE_LINK_HEIGHT)
+    q = Rotation.from_euler('xyz', rpy).as_quat()
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = (float(v) for v in q)
+    body = Rotation.from_euler('xyz', rpy).as_matrix().T @ velocity
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in body)
+    msg.pose.covariance[0] = 0.0 if mode != 'emergency' else math.inf
+    return msg
