@@ -3,10 +3,12 @@ landing_ekf, landing_controller), one `land` run per trial, per scenario family 
 gusty.yaml): trials from the paper's start, and random starts within 4 m of the pad (under, beside, behind or ahead of
 the drone) at 0.5-1.2 m, facing any way. Each trial draws its own seed, wind heading, flow and attitude biases (within
 the family's) and, in the calm family, video latency. The trials run in parallel on Dask (campaign.py: local
-workers, or a cluster's scheduler), each land run in a ROS domain and on ports of its own. Prints a progress bar and,
-per set, success rate with its 95 % interval, landing error and time percentiles, time per phase, unsafe events and
-aborts; writes JSON with every trial and the plots, and keeps the run folders of the trials that did not land (or
-landed off the mark) beside it (bench_sim_failures/). Each run takes about 20-60 s on two cores."""
+workers, or a cluster's scheduler), each land run in a ROS domain and on ports of its own; with --lockstep each is
+flown in lockstep on a simulated clock instead (land --lockstep), so its outcome does not depend on the load.
+Prints a progress bar and, per set, success rate with its 95 % interval, landing error and time percentiles, time
+per phase, unsafe events and aborts; writes JSON with every trial and the plots, and keeps the run folders of the
+trials that did not land (or landed off the mark) beside it (bench_sim_failures/). Each live run takes about 20-60 s
+on two cores, a lockstep one 5-25 s."""
 from __future__ import annotations
 
 import argparse
@@ -86,9 +88,10 @@ def trial(spec: dict) -> dict:
         command = [executable('landing_bringup', 'land'), '--scenario', str(scenario), '--quiet', '--no-plots',
                    '--timeout', str(spec['timeout']), '--runs-dir', str(folder)]
         command += (['--domain-id', str(spec['domain_id'])] if spec.get('domain_id') is not None else []) + (
-            ['--params-file', spec['params']] if spec.get('params') else [])
+            ['--params-file', spec['params']] if spec.get('params') else []) + (
+            ['--lockstep'] if spec.get('lockstep') else [])
         done = subprocess.run(command, capture_output=True, text=True, timeout=spec['timeout'] + 90)
-        run = next(iter(folder.glob('land-*')), None)
+        run = next(iter(folder.glob('lockstep-*' if spec.get('lockstep') else 'land-*')), None)
         summary = json.loads((run / 'report.json').read_text())['summary'] if run else {}
         summary['exit_code'] = done.returncode
         summary['scenario'] = yaml.safe_load(scenario.read_text())
@@ -118,6 +121,9 @@ def main(argv=None) -> int:
     parser.add_argument('--keep-beyond', type=float, default=0.04,
                         help='keep the run folders of landings farther than this from the centre, m (and of every '
                              'trial that did not land or was unsafe)')
+    parser.add_argument('--lockstep', action='store_true',
+                        help='fly each landing in lockstep on a simulated clock (land --lockstep: every node\'s core '
+                             'in one process, no DDS or sockets), instead of through the live graph')
     parser.add_argument('--out', default='runs/bench_sim.json')
     args = parser.parse_args(argv)
     workers = args.workers or max(1, (os.cpu_count() or 2) // 2)
@@ -136,7 +142,8 @@ def main(argv=None) -> int:
                 if not count:
                     continue
                 specs = [{'family': name, 'k': k, 'paper': paper, 'timeout': args.timeout, 'params': params,
-                          'domain_id': args.domain_id, 'keep_beyond': args.keep_beyond, 'failures': str(failures)}
+                          'domain_id': args.domain_id, 'keep_beyond': args.keep_beyond, 'failures': str(failures),
+                          'lockstep': args.lockstep}
                          for k in range(count)]
                 key = f'{name}: {label}'
                 trials[key] = campaign.map(trial, specs, key)

@@ -179,9 +179,9 @@ def report(sets: dict[str, dict], trials: dict[str, list[dict]], out: Path, pape
     print(f'{total} trials in {seconds / 60:.1f} min on {workers} workers ({total / seconds * 60:.1f} a minute, '
           f'{total / seconds * 3600:.0f} an hour)')
     out.parent.mkdir(parents=True, exist_ok=True)
-    plots = write_plots(sets, trials, out.parent / (out.stem + '_plots'), paper)
     out.write_text(json.dumps({'sets': sets, 'trials': trials, 'paper': paper, 'arguments': arguments,
                                'workers': workers, 'seconds': seconds}, indent=1, default=str))
+    plots = write_plots(sets, trials, out.parent / (out.stem + '_plots'), paper)
     print(f'written {out} and {", ".join(str(p) for p in plots)}')
 
 
@@ -226,14 +226,15 @@ def write_plots(sets: dict[str, dict], trials: dict[str, list[dict]], folder: Pa
     phases += sorted({p for r in sets.values() for p in r['phase_s']} - set(phases))
     fig, ax = plt.subplots(figsize=(9, 4.5))
     step = 0.8 / max(len(sets), 1)
-    for k, (name, r) in enumerate(sets.items()):
+    for k, (name, r) in enumerate(sets.items() if phases else ()):  # no phases: no landed trial, an empty plot
         data = [r['phase_s'].get(p, []) or [math.nan] for p in phases]
         ax.boxplot(data, positions=np.arange(len(phases)) + k * step - 0.4 + step / 2, widths=step * 0.9,
                    showfliers=False, patch_artist=True, boxprops={'facecolor': f'C{k}', 'alpha': 0.5})
         ax.plot([], [], color=f'C{k}', linewidth=6, alpha=0.5, label=name)
     ax.set_xticks(np.arange(len(phases)), phases)
-    ax.set(ylabel='s', title='Time per phase (landed trials)')
-    ax.legend(fontsize=8)
+    ax.set(ylabel='s', title='Time per phase (landed trials)' if phases else 'Time per phase: no trial landed')
+    if phases:
+        ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(paths[2], dpi=110)
     plt.close(fig)

@@ -1,8 +1,12 @@
-"""bench_sim's figures: what counts as landed and unsafe, and time per phase that adds up to the landing time."""
+"""bench_sim's figures: what counts as landed and unsafe, time per phase that adds up to the landing time, and a
+small lockstep campaign end to end."""
+import json
+
 import pytest
 
+from landing_bench import bench_sim
 from landing_bench.bench_sim import as_trial, worth_keeping
-from landing_bench.campaign import summarise
+from landing_bench.campaign import summarise, write_plots
 
 
 def _summary(code, error, phases, unsafe=()):
@@ -40,3 +44,22 @@ def test_the_run_folders_kept_are_those_that_failed_were_unsafe_or_landed_off_th
     assert worth_keeping({'exit_code': 0, 'landing_error_m': 0.055, 'unsafe': []}, 0.04)
     assert worth_keeping({'exit_code': 0, 'landing_error_m': 0.01, 'unsafe': ['touched the ground']}, 0.04)
     assert worth_keeping({'exit_code': 1, 'landing_error_m': None}, 0.04)
+
+
+def test_a_lockstep_campaign_lands_and_reports_every_trial(tmp_path, capsys):
+    out = tmp_path / 'bench_sim.json'
+    assert bench_sim.main(['--lockstep', '--families', 'calm', '--paper-runs', '2', '--random-runs', '0',
+                           '--workers', '2', '--out', str(out)]) == 0
+    data = json.loads(out.read_text())
+    trials = data['trials']["calm: paper's start"]
+    assert [t['outcome'] for t in trials] == ['landed', 'landed'] and all(t['error_m'] < 0.05 for t in trials)
+    assert data['sets']["calm: paper's start"]['phase_s']['descend']
+    assert (tmp_path / 'bench_sim_plots' / 'phases.png').stat().st_size > 10_000
+    assert 'calm: paper' in capsys.readouterr().out
+
+
+def test_the_plots_of_a_campaign_where_nothing_landed_are_written_all_the_same(tmp_path):
+    trials = {'calm: random starts': [as_trial({'exit_code': 3})]}
+    sets = {name: summarise(ts) for name, ts in trials.items()}
+    paths = write_plots(sets, trials, tmp_path, {'error_m': 0.06})
+    assert all(p.stat().st_size > 5_000 for p in paths)

@@ -5,7 +5,8 @@ subnet with a real drone) and config/fastdds.xml; waits until each is up; starts
 the distance to the pad; stops everything at the end, on Ctrl-C, or when a node dies. Every run writes a folder:
 report.json, plots and the logs, and with --record a rosbag2 bag of every topic. --replay BAG plays a recorded bag
 into aruco_pose and landing_ekf instead, and --replay BAG --offline runs it through their cores in this process
-(replay.py).
+(replay.py). --lockstep flies the simulated landing in this process on a simulated clock, through every node's core
+(lockstep.py): the same landing on every run, under any load, faster than real time.
 
 Exit codes: 0 landed (or replayed), 1 aborted or timed out, 2 could not start (the domain in use, too), 3 a node
 died, 130 interrupted.
@@ -68,7 +69,13 @@ def parse_args(argv):
     parser.add_argument('--rate', type=float, default=1.0, help='replay speed factor')
     parser.add_argument('--start', type=float, default=0.0, help='seconds into the bag to replay from')
     parser.add_argument('--topics', nargs='+', default=None, help='topics to replay (default: the sensor inputs)')
+    parser.add_argument('--lockstep', action='store_true',
+                        help='fly the simulated landing in this process on a simulated clock, through every node\'s '
+                             'core (no DDS, no sockets, no wall clock: the same landing every time, as fast as the '
+                             'CPU goes)')
     args = parser.parse_args(argv)
+    if args.lockstep and (args.drone_ip or args.replay or args.record):
+        parser.error('--lockstep flies the simulator in this process: no --drone-ip, --replay or --record')
     if args.domain_id is not None and not 0 <= args.domain_id <= domains.MAX_DOMAIN:
         parser.error(f'--domain-id {args.domain_id}: a ROS domain id is 0-{domains.MAX_DOMAIN} '
                      '(Fast DDS has no ports above)')
@@ -152,11 +159,13 @@ class Monitor:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    mode = 'offline' if args.offline else 'replay' if args.replay else 'land'
+    mode = 'offline' if args.offline else 'replay' if args.replay else 'lockstep' if args.lockstep else 'land'
     run_dir = Path(args.runs_dir) / datetime.now().strftime(f'{mode}-%Y%m%d-%H%M%S-%f')
     real = args.drone_ip is not None
     if args.replay:
         return _replay(args, run_dir)
+    if args.lockstep:
+        return _lockstep(args, run_dir)
     try:
         params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
         argv_of = _commands(args, params, real)
@@ -187,12 +196,41 @@ def main(argv=None) -> int:
                 monitor.land_pub.publish(Empty())
                 monitor.spin(0.1)
         children.stop()
-    summary = _report(monitor, outcome, code, args, run_dir)
+    summary = _report(monitor.series, outcome, code, args, run_dir)
+    _print_outcome(outcome, summary, run_dir)
+    rclpy.try_shutdown()
+    return code
+
+
+def _print_outcome(outcome: str, summary: dict, run_dir: Path) -> None:
     error = summary['landing_error_m']
     print(f"\n{outcome}" + ('' if error is None else f": {100 * error:.1f} cm from the pad centre in "
                                                       f"{summary['time_s']} s") + f"\nrun folder: {run_dir}")
-    rclpy.try_shutdown()
-    return code
+
+
+def _lockstep(args, run_dir: Path) -> int:
+    from ardrone_sim.scenario import ScenarioError
+    from .lockstep import Lockstep
+    from .offline import ParameterError
+    scenario = args.scenario or str(_share('ardrone_sim', 'sim', 'indoor.yaml'))
+    params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
+    try:
+        run = Lockstep(scenario, params)
+    except (ScenarioError, ParameterError, ValueError, OSError) as exc:
+        print(f'land: {exc}', file=sys.stderr)
+        return 2
+    started = time.perf_counter()
+    progress = None if args.quiet else lambda t, phase, where: print(f'{t:5.1f} s {phase:10}{where}', flush=True)
+    try:
+        result = run.run(args.timeout, progress)
+    except KeyboardInterrupt:
+        return 130
+    wall = time.perf_counter() - started
+    summary = _report(result.series, result.outcome, result.code, args, run_dir,
+                      {'counters': result.counters, 'simulated_s': round(run.t, 3), 'wall_s': round(wall, 3)})
+    _print_outcome(result.outcome, summary, run_dir)
+    print(f'{run.t:.1f} s of simulated time in {wall:.1f} s ({run.t / wall:.1f}x real time)')
+    return result.code
 
 
 def _replay(args, run_dir: Path) -> int:
@@ -239,6 +277,7 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
         driver = ['-p', f'drone_ip:={args.drone_ip}']
         pad = None
     else:
+        from ardrone_sim.build import scenario_pad
         from ardrone_sim.scenario import load_scenario
         scenario_path = args.scenario or str(_share('ardrone_sim', 'sim', 'indoor.yaml'))
         scenario = load_scenario(scenario_path)
@@ -248,7 +287,7 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
                            '-p', f'video_port:={video}']
         driver = ['-p', 'drone_ip:=127.0.0.1', '-p', f'at_port:={at}', '-p', f'navdata_port:={nav}',
                   '-p', f'video_port:={video}', '-p', f'navdata_local_port:={local}']
-        pad = scenario.pad if Path(scenario.pad).is_absolute() else str(_share('ardrone_sim', 'pads', scenario.pad))
+        pad = scenario_pad(scenario)
     # One commander: the driver obeys the controller started here, and no stray cmd_vel on the domain.
     commands['driver'] = [executable('ardrone_driver', 'ardrone_driver'), *ros, *driver, '-p', 'video_codec:=720p',
                           '-p', 'commander_only:=true']
@@ -338,8 +377,8 @@ def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -
     return events
 
 
-def _report(monitor: Monitor, outcome: str, code: int, args, run_dir: Path) -> dict:
-    s = monitor.series
+def _report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | None = None) -> dict:
+    """report.json (the summary, the series, the arguments, and extra) and the plots; returns the summary."""
     phases = s['phase']
     start = next((t for t, p in phases if p not in ('idle',)), None)
     end = next((t for t, p in phases if p == 'landed'), None)
@@ -353,7 +392,8 @@ def _report(monitor: Monitor, outcome: str, code: int, args, run_dir: Path) -> d
                'time_s': None if start is None or end is None else round(end - start, 2),
                'phases': [(round(t, 2), p) for t, p in phases]}
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'series': s, 'arguments': vars(args)}, default=str))
+    report = {'summary': summary, 'series': s, 'arguments': vars(args), **(extra or {})}
+    (run_dir / 'report.json').write_text(json.dumps(report, default=str))
     if not args.no_plots:
         write_plots(s, run_dir)
     return summary

@@ -1,0 +1,317 @@
+"""A simulated landing in lockstep, in one process, on a simulated clock: the emulated drone of a scenario
+(ardrone_sim: motion model, room, sensor faults, cameras rendering the pad, libx264), the driver's own cores
+(its AT command logic, navdata decoder, PaVE framer and H.264 decoder, its messages), aruco_pose's and
+landing_ekf's cores (offline.Cores, as a replay runs them) and the landing controller's. Each step is taken in
+simulated time order and waits for nothing: no sockets, no DDS, no wall clock. The same scenario, seed and
+parameters give the same landing on every run and under any load, and it runs as fast as the CPU allows.
+
+What it leaves out of the live graph, on purpose: the processing time of each node (an image is analysed and its
+fix fused the moment it arrives, 75-200 ms after capture as the scenario's latency says) and the transport (DDS,
+loopback UDP and TCP). The live graph (`land`) stays the check of those."""
+from __future__ import annotations
+
+import math
+import multiprocessing
+from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from ament_index_python.packages import get_package_share_directory
+from ardrone_driver import conversions
+from ardrone_driver.at_commands import pack, session_ids
+from ardrone_driver.camera_switch import CameraSwitch
+from ardrone_driver.control import Controller
+from ardrone_driver.messages import Variances, camera_info_for_image, sensor_messages
+from ardrone_driver.navdata import NavdataError, Sequencer, decode
+from ardrone_driver.parameters import initial_configs
+from ardrone_driver.parameters import parameter_specs as driver_specs
+from ardrone_driver.video import CaptureClock, PaveFramer, VideoDecoder
+from ardrone_sim.build import emulator_from_scenario, scenario_pad, truth_message
+from ardrone_sim.emulator import DroneEmulator, Shot
+from ardrone_sim.scenario import load_scenario
+from builtin_interfaces.msg import Time
+from landing_bag.evaluation import odometry_row
+from landing_controller.parameters import controller_config
+from landing_controller.parameters import parameter_specs as controller_specs
+from landing_controller.phases import LandingController
+from landing_controller.readings import altitude_of, estimate_from_odometry, flow_of, heading_of
+from landing_ekf.inputs import odometry_message
+from sensor_msgs.msg import Image
+
+from .offline import CAMERA_INFO, IMAGES, Cores, node_parameters
+
+PHYSICS_RATE = 200.0   # Hz, the emulator's
+LINK_TICK = 0.03       # s, the driver's AT command period
+TRUTH_PERIOD = 0.02    # s, as the simulator node publishes sim/ground_truth
+START_AFTER = 1.0      # s after the drone's state is known, as land waits for the filter's first messages
+PROGRESS_PERIOD = 0.5  # s
+
+
+@dataclass
+class Result:
+    """How the landing went: land's outcome words and exit code, the series of its report (times in s of simulated
+    time), and the counters of each part."""
+    outcome: str
+    code: int
+    series: dict
+    counters: dict = field(default_factory=dict)
+
+
+def _stamp(t: float) -> Time:
+    ns = int(round(t * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+class Lockstep:
+    """One landing of a scenario with the nodes' parameters (a `ros__parameters` YAML), as land would fly it."""
+
+    def __init__(self, scenario: str | Path, params_file: str | Path):
+        pad = scenario_pad(load_scenario(scenario))
+        self.t = 0.0
+        self.emulator = emulator_from_scenario(scenario)
+        self.emulator.clock = lambda: self.t
+        self.emulator.last_command_time = 0.0
+        p = self.driver = node_parameters(params_file, 'ardrone_driver', driver_specs(), video_codec='720p')
+        ids = session_ids()
+        self.link = Controller(ids, p['command_timeout'], p['navdata_timeout'], initial_configs=initial_configs(p, ids))
+        self.variances = Variances(p['orientation_variance'], p['angular_velocity_variance'],
+                                   p['linear_acceleration_variance'])
+        driver_share = Path(get_package_share_directory('ardrone_driver'))
+        self.calibrations = {'front': p['front_calibration'] or str(driver_share / 'camera' / 'ardrone_front.yaml'),
+                             'bottom': p['bottom_calibration'] or str(driver_share / 'camera' / 'ardrone_bottom.yaml')}
+        self.navdata_sequence = Sequencer()
+        self.framer, self.decoder = PaveFramer(), VideoDecoder()
+        self.capture_clock = CaptureClock(p['video_min_latency'])
+        self.switch = CameraSwitch('front', p['switch_settle'])
+        self._configs_before_switch = 0
+        self.cores = Cores(params_file, pad)
+        c = node_parameters(params_file, 'landing_controller', controller_specs())
+        self.controller = LandingController(controller_config(c))
+        self.control_period = 1.0 / c['rate']
+        self.ekf_period = 1.0 / self.cores.rate
+        self.readings = {'estimate': None, 'state': None, 'battery': None, 'altitude': None, 'flow': None,
+                         'heading': None}
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': []}
+        self.counters = {'navdata': 0, 'navdata_thinned': 0, 'navdata_rejected': 0, 'frames': 0,
+                         'frames_dropped_switching': 0}
+        self._video: list[tuple[float, Future]] = []  # (arrival time, its PaVE frames), in capture order
+        self._last_sensors = -1e9
+        self._infos: dict = {}
+
+    def run(self, timeout: float = 150.0, progress: Callable[[float, str, str], None] | None = None) -> Result:
+        """Fly until the controller says landed or aborted, or timeout s after landing/start; progress(seconds
+        since the start, phase, where the drone is) twice a simulated second. The camera's frames are rendered and
+        encoded on a second core while the drone flies on to their arrival (the same frames in the same order:
+        only the wait is shared)."""
+        with _Camera(self.emulator) as camera:
+            return self._run(timeout, camera, progress or (lambda *_: None))
+
+    def _run(self, timeout: float, camera: _Camera, progress: Callable[[float, str, str], None]) -> Result:
+        dt = 1.0 / PHYSICS_RATE
+        frame_period = 1.0 / self.emulator.config.video_fps
+        next_link = next_frame = next_control = next_ekf = next_truth = 0.0
+        started = next_progress = None
+        for k in range(1, 1 << 62):
+            self.emulator.physics_step(dt)
+            self.t = k * dt
+            self._navdata()
+            while self._video and self._video[0][0] <= self.t:
+                for frame in camera.developed(self._video.pop(0)[1]):
+                    self._frame(frame)
+            if self.t >= next_frame:
+                next_frame += frame_period
+                latency, shot = self.emulator.shoot(frame_period)
+                if shot is not None:
+                    self._video.append((self.t + latency, camera.submit(shot)))
+            if self.t >= next_ekf:
+                next_ekf += self.ekf_period
+                self._odometry()
+            if self.t >= next_link:
+                next_link += LINK_TICK
+                for datagram in pack(self.link.tick(self.t)):
+                    self.emulator.datagram(datagram)
+            if self.t >= next_truth:
+                next_truth += TRUTH_PERIOD
+                self.series['truth'].append(odometry_row(self.t, truth_message(self.emulator, _stamp(self.t))))
+            if started is not None and self.t >= next_progress:
+                next_progress += PROGRESS_PERIOD
+                x, y, z = self.series['truth'][-1][1:4]
+                where = f' {math.hypot(x, y):5.2f} m from the pad at {z:4.2f} m'
+                progress(self.t - started, self.controller.phase, where)
+            if started is None and self.readings['state'] not in (None, 'disconnected', 'bootstrap', 'unknown'):
+                started = next_progress = self.t + START_AFTER
+            if started is not None and self.controller.phase == 'idle' and self.t >= started:
+                if not self.controller.start():
+                    return self._result(f'landing/start refused: {self.controller.phase}', 1)
+            if self.t >= next_control:
+                next_control += self.control_period
+                self._control()
+            phase = self.controller.phase
+            if phase == 'landed':
+                return self._result('landed', 0)
+            if phase == 'aborted':
+                return self._result('aborted', 1)
+            if started is not None and self.t - started > timeout:
+                return self._result(f'timed out after {timeout:.0f} s', 1)
+        raise AssertionError('unreachable')
+
+    # The driver's side ---------------------------------------------------------------------------------------------
+
+    def _navdata(self) -> None:
+        """A navdata packet, when one is due (full navdata: every physics step; demo: 15 Hz), as the driver takes it."""
+        if not self.emulator.full_navdata() and int(round(self.t * PHYSICS_RATE)) % 13:
+            return
+        data = self.emulator.navdata_packet()
+        if data is None:
+            return
+        try:
+            packet = decode(data)
+        except NavdataError:
+            self.counters['navdata_rejected'] += 1
+            return
+        if not self.navdata_sequence.accept(packet):
+            return
+        self.link.on_navdata(packet, self.t)
+        self.counters['navdata'] += 1
+        rate = self.driver['navdata_rate']
+        if rate <= 0.0 or self.t - self._last_sensors >= 0.98 / rate:
+            self._last_sensors = self.t
+            imu, velocity, sonar = sensor_messages(packet, _stamp(self.t), self.driver['base_frame'],
+                                                   self.variances)
+            for topic, msg in (('/ardrone/imu', imu), ('/ardrone/velocity', velocity), ('/ardrone/sonar', sonar)):
+                if msg is not None:
+                    self._vision(self.cores.handle(topic, msg, self.t))
+            self.readings['heading'] = None if imu is None else heading_of(imu)
+            self.readings['flow'] = None if velocity is None else flow_of(velocity)
+            if sonar is not None:
+                self.readings['altitude'] = altitude_of(sonar)
+        else:
+            self.counters['navdata_thinned'] += 1
+        self.readings['battery'] = conversions.battery(packet)[0] or self.readings['battery']
+        self.readings['state'] = conversions.state_name(packet)
+
+    def _frame(self, data: bytes) -> None:
+        """A PaVE frame arriving now: framed, decoded, labelled with its camera, stamped as the driver stamps it."""
+        for frame in self.framer.feed(data):
+            for picture in self.decoder.decode(frame):
+                if self.switch.pending is not None and \
+                        'video:video_channel' in self.link.configs.done[self._configs_before_switch:]:
+                    self.switch.acknowledged(self.t)
+                before = self.switch.camera
+                camera = self.switch.label(picture.stream_id, self.t)
+                if camera is None:
+                    self.counters['frames_dropped_switching'] += 1
+                    continue
+                if camera != before:
+                    self.capture_clock.reset()
+                self.counters['frames'] += 1
+                stamp = _stamp(self.capture_clock.capture_ns(picture.timestamp_ms, int(round(self.t * 1e9))) * 1e-9)
+                h, w = picture.image.shape[:2]
+                info = self._info(camera, w, h)
+                info.header.stamp = stamp
+                image = Image(height=h, width=w, encoding='rgb8', is_bigendian=0, step=w * 3,
+                              data=picture.image.tobytes())
+                image.header.stamp, image.header.frame_id = stamp, info.header.frame_id
+                self._vision(self.cores.handle(CAMERA_INFO, info, self.t))
+                self._vision(self.cores.handle(IMAGES, image, self.t))
+
+    def _info(self, camera: str, width: int, height: int):
+        key = (camera, width, height)
+        if key not in self._infos:
+            self._infos[key] = camera_info_for_image(self.calibrations[camera], self.driver[f'{camera}_camera_frame'],
+                                                     width, height)
+        return self._infos[key]
+
+    # The estimator, the filter and the controller -----------------------------------------------------------------
+
+    def _vision(self, fixes: list[tuple]) -> None:
+        self.series['vision'].extend(fixes)
+
+    def _odometry(self) -> None:
+        cores = self.cores
+        odom = cores.inputs.odometry(self.t, cores.attitude_variance, cores.attitude_max_age)
+        if odom is None:
+            return
+        msg = odometry_message(odom, cores.inputs.angular, _stamp(self.t), cores.pad_frame, 'base_link')
+        self.readings['estimate'] = estimate_from_odometry(msg)
+        self.series['odom'].append(odometry_row(self.t, msg))
+
+    def _control(self) -> None:
+        r = self.readings
+        decision = self.controller.step(self.t, r['estimate'], r['state'], r['battery'], r['altitude'], r['flow'],
+                                        r['heading'])
+        for action in decision.actions:
+            if action == 'takeoff':
+                self.link.takeoff()
+            elif action == 'land':
+                self.link.land()
+                self.series['land'].append(self.t)
+            elif action.startswith('camera_'):
+                bottom = action == 'camera_bottom'
+                self.link.configs.put('video:video_channel', 1 if bottom else 0)
+                if self.switch.request('bottom' if bottom else 'front'):
+                    self._configs_before_switch = len(self.link.configs.done)
+        c = decision.command
+        self.link.set_command(conversions.pcmd_from_twist(c.forward, c.left, c.up, 0.0, 0.0, c.turn_left), self.t)
+        self.series['cmd'].append((self.t, c.forward, c.left, c.up, c.turn_left))
+        if not self.series['phase'] or self.series['phase'][-1][1] != decision.phase:
+            self.series['phase'].append((self.t, decision.phase))
+
+    def _result(self, outcome: str, code: int) -> Result:
+        counters = {'driver': dict(self.counters, frames_decoded=self.decoder.decoded,
+                                   decode_errors=self.decoder.errors),
+                    'emulator': dict(self.emulator.stats), 'aruco_pose': dict(self.cores.stream.counters),
+                    'landing_ekf': {**self.cores.inputs.filter.counters, **self.cores.inputs.counters}}
+        return Result(outcome, code, self.series, counters)
+
+
+
+class _Camera:
+    """Develops the emulator's shots (render, encode) in the order they were taken, on a second core: in a forked
+    process, or in a thread inside a daemonic process (a Dask worker may not fork), where the GIL shares less."""
+
+    def __init__(self, emulator: DroneEmulator):
+        self.emulator = emulator
+        if multiprocessing.current_process().daemon:
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='lockstep-camera')
+            self._develop = _develop_with(emulator)
+        else:
+            self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context('fork'),
+                                             initializer=_adopt, initargs=(emulator,))
+            self._develop = _develop_adopted
+
+    def submit(self, shot: Shot) -> Future:
+        return self._pool.submit(self._develop, shot)
+
+    def developed(self, future: Future) -> list[bytes]:
+        """The shot's PaVE frames; the renderer's failures counted as the emulator counts them."""
+        frames, errors, last_error = future.result()
+        self.emulator.stats['video_frame_errors'] = errors
+        self.emulator.last_frame_error = last_error
+        return frames
+
+    def __enter__(self) -> _Camera:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._pool.shutdown(cancel_futures=True)
+
+
+def _develop_with(emulator: DroneEmulator) -> Callable[[Shot], tuple]:
+    def develop(shot: Shot) -> tuple:
+        frames = emulator.develop(shot)
+        return frames, emulator.stats['video_frame_errors'], emulator.last_frame_error
+    return develop
+
+
+_ADOPTED: Callable[[Shot], tuple] | None = None  # the camera process's own copy of the emulator, developing
+
+
+def _adopt(emulator: DroneEmulator) -> None:
+    global _ADOPTED
+    _ADOPTED = _develop_with(emulator)
+
+
+def _develop_adopted(shot: Shot) -> tuple:
+    return _ADOPTED(shot)

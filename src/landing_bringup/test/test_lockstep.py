@@ -1,0 +1,57 @@
+"""The lockstep landing: the simulated drone, the driver's cores and every node's core on one simulated clock. It must
+land from the paper's start, and land the same way again beside a process that burns a core."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from ament_index_python.packages import get_package_share_directory
+from landing_bringup.land import main as land
+from landing_bringup.lockstep import Lockstep
+
+SCENARIO = Path(get_package_share_directory('ardrone_sim'), 'sim', 'indoor.yaml')
+PARAMS = Path(get_package_share_directory('landing_bringup'), 'config', 'landing.yaml')
+
+
+@pytest.fixture(scope='module')
+def first():
+    lockstep = Lockstep(SCENARIO, PARAMS)
+    return lockstep.run(timeout=60.0), lockstep.t
+
+
+def test_it_lands_from_the_papers_start_through_every_phase(first):
+    result, _ = first
+    assert result.outcome == 'landed' and result.code == 0
+    phases = [p for _, p in result.series['phase']]
+    assert phases == ['idle', 'approach', 'align', 'descend', 'touchdown', 'landed']
+    x, y = result.series['truth'][-1][1:3]
+    assert (x * x + y * y) ** 0.5 < 0.05
+    counters = result.counters
+    assert counters['aruco_pose']['poses'] > 50 and counters['landing_ekf']['vision_fused'] > 50
+    assert counters['driver']['decode_errors'] == 0 and counters['emulator'].get('video_frame_errors', 0) == 0
+
+
+def test_the_same_scenario_lands_the_same_way_beside_a_cpu_burner(first):
+    result, t = first
+    burner = subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+    try:
+        lockstep = Lockstep(SCENARIO, PARAMS)
+        again = lockstep.run(timeout=60.0)
+    finally:
+        burner.kill()
+        burner.wait()
+    assert lockstep.t == t
+    assert again.series['phase'] == result.series['phase']
+    assert again.series['truth'] == result.series['truth']
+    assert again.series['odom'] == result.series['odom'] and again.series['vision'] == result.series['vision']
+
+
+def test_land_lockstep_writes_the_run_folder_and_refuses_a_real_drone(tmp_path, capsys):
+    calm = Path(get_package_share_directory('ardrone_sim'), 'sim', 'calm.yaml')
+    assert land(['--lockstep', '--scenario', str(calm), '--runs-dir', str(tmp_path), '--quiet', '--no-plots']) == 0
+    run = next(tmp_path.glob('lockstep-*'))
+    report = (run / 'report.json').read_text()
+    assert '"outcome": "landed"' in report and '"simulated_s"' in report
+    with pytest.raises(SystemExit):
+        land(['--lockstep', '--drone-ip', '192.168.1.1'])
+    assert '--lockstep flies the simulator in this process' in capsys.readouterr().err
