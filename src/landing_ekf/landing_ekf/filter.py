@@ -160,8 +160,12 @@ class LandingFilter:
             self._kept = [e for e in self._kept if e.t >= fix.t]
             return self._count('vision_waiting_for_a_second')
         first, second = sorted((first, fix))
+        start = self._observed(first)
+        if len(start[0]) < 4:  # the IMU of the older fix's time is gone (a graph that fell behind): start again
+            self._first_fix, self._kept = second, [e for e in self._kept if e.t >= second.t]
+            return self._count('vision_waiting_for_a_second')
         kept, self._first_fix, self._kept = self._kept, None, []
-        self._initialise(first.t, *self._observed(first))
+        self._initialise(first.t, *start)
         for entry in sorted([second] + [e for e in kept if e.t >= first.t]):
             self._add(entry)
         return 'initialised'
@@ -170,6 +174,8 @@ class LandingFilter:
         """Two fixes tell the same position, within their covariances and how far the drone can have flown
         between them (at twice initial_velocity_sigma): the filter starts on such a pair, not on one fix, which
         may be a far marker's outlier that would then hold out every good fix after it."""
+        if abs(b.t - a.t) > self.config.history:  # too far apart to be replayed together
+            return False
         reach = 2 * self.config.initial_velocity_sigma * abs(b.t - a.t)
         S = a.R[0:3, 0:3] + b.R[0:3, 0:3] + np.eye(3) * reach ** 2
         d = b.z[:3] - a.z[:3]

@@ -89,16 +89,27 @@ class LandingEkfNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def on_vision(self, msg: PoseWithCovarianceStamped) -> None:
-        self.inputs.vision(msg, self._now())
+        self._guarded('vision', self.inputs.vision, msg)
 
     def on_imu(self, msg: Imu) -> None:
-        self.inputs.imu(msg, self._now())
+        self._guarded('imu', self.inputs.imu, msg)
 
     def on_velocity(self, msg: TwistStamped) -> None:
-        self.inputs.velocity(msg, self._now())
+        self._guarded('velocity', self.inputs.velocity, msg)
 
     def on_sonar(self, msg: Range) -> None:
-        self.inputs.sonar(msg, self._now())
+        self._guarded('sonar', self.inputs.sonar, msg)
+
+    def _guarded(self, what: str, handle, msg) -> None:
+        """handle(msg, now); a fault of the filter's own is told and counted, and the filter starts over (no
+        estimate until the next fixes: the controller hovers) rather than the node dying with the drone in the air."""
+        try:
+            handle(msg, self._now())
+        except Exception as exc:  # noqa: BLE001 - no message may stop the node
+            self.counters['filter_faults'] += 1
+            self.filter.reset()
+            self.get_logger().error(f'{what}: {type(exc).__name__}: {exc}; the filter starts over '
+                                    f'({self.counters["filter_faults"]} so far)')
 
     def on_reset(self, _request, response):
         self.filter.reset()

@@ -228,3 +228,17 @@ def test_the_filter_starts_on_two_fixes_that_agree_not_on_an_outlier():
     assert f.add_vision(0.2, (-2.31, -1.49, 0.75), 0.0, cov) == 'initialised'
     np.testing.assert_allclose(f.estimate(0.2).position[:2], (-2.3, -1.5), atol=0.02)
     assert f.counters['vision_waiting_for_a_second'] == 2
+
+
+def test_a_first_fix_whose_imu_is_gone_does_not_start_the_filter():
+    """A graph that fell behind (a simulation at twice real time) paired a fix with one seconds older, whose IMU the
+    filter had already let go: its yaw offset could not be formed and the node died on it."""
+    f = LandingFilter()
+    cov = np.diag([0.02 ** 2] * 3 + [1e-3])
+    f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
+    assert f.add_vision(0.0, (-2.3, -1.5, 0.75), 0.0, cov) == 'vision_waiting_for_a_second'
+    for k in range(1, 400):
+        f.add_imu(ImuSample(0.02 * k, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
+    assert f.add_vision(7.96, (-2.3, -1.5, 0.75), 0.0, cov) == 'vision_waiting_for_a_second'
+    assert not f.initialised
+    assert f.add_vision(7.98, (-2.3, -1.5, 0.75), 0.0, cov) == 'initialised'
