@@ -36,6 +36,24 @@ def test_the_paper_scenario_lands_end_to_end(tmp_path, domain_id):
         assert (folder / f'{log}.log').exists()
 
 
+def test_on_the_simulators_clock_at_half_real_time_it_lands_in_simulated_seconds(tmp_path, domain_id):
+    """The simulator owns the clock (/clock at 0.5x) and every node follows it: the landing and its report are in
+    simulated seconds, and the wall clock took at least twice as long (a busy machine only makes it longer)."""
+    calm = os.path.join(WORKSPACE, 'config', 'sim', 'calm.yaml')
+    run = subprocess.run([installed('landing_bringup', 'land'), '--real-time-factor', '0.5', '--scenario', calm,
+                          '--timeout', '60', '--runs-dir', str(tmp_path), '--domain-id', str(domain_id),
+                          '--no-plots', '--quiet'], capture_output=True, text=True, timeout=300, cwd=WORKSPACE)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    folder = next(tmp_path.glob('land-*'))
+    summary = json.loads((folder / 'report.json').read_text())['summary']
+    assert summary['landing_error_m'] < 0.05 and 4.0 < summary['time_s'] < 30.0
+    phases = summary['phases']
+    start, end = next(t for t, p in phases if p != 'idle'), phases[-1][0]
+    seconds = [float(line.split()[1].strip('[]')) for line in (folder / 'sim.log').read_text().splitlines()
+               if line.startswith('[INFO]')]
+    assert seconds[-1] - seconds[0] > 2 * (end - start)  # the simulator's log lines are on the wall clock
+
+
 def test_a_node_killed_mid_run_stops_everything_with_a_report(tmp_path, domain_id):
     land = subprocess.Popen([installed('landing_bringup', 'land'), '--timeout', '60', '--runs-dir', str(tmp_path),
                              '--domain-id', str(domain_id), '--no-plots'], stdout=subprocess.PIPE,

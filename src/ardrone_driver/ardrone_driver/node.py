@@ -58,6 +58,7 @@ class ArdroneDriver(Node):
     def __init__(self, **kwargs):
         super().__init__('ardrone_driver', **kwargs)
         self.p = p = self._declare_parameters()
+        self._sim_time = self.get_parameter('use_sim_time').value
         share = get_package_share_directory('ardrone_driver')
         self.calibrations = {
             'front': p['front_calibration'] or os.path.join(share, 'camera', 'ardrone_front.yaml'),
@@ -90,7 +91,7 @@ class ArdroneDriver(Node):
             self.pub[name + '_info'] = self.create_publisher(CameraInfo, f'ardrone/{name}/camera_info',
                                                              qos_profile_sensor_data)
         self.counters = {'navdata': 0, 'navdata_thinned': 0, 'frames': 0, 'frames_dropped_switching': 0,
-                         'bad_cmd_vel': 0, 'foreign_commanders': 0}
+                         'bad_cmd_vel': 0, 'foreign_commanders': 0, 'before_clock': 0}
         self._command('cmd_vel', Twist, self.on_cmd_vel, liveliness=self._commander_liveliness)
         self._command('ardrone/takeoff', Empty, lambda _: self._do(self.controller.takeoff, 'takeoff'))
         self._command('ardrone/reset', Empty, self.on_reset)
@@ -214,9 +215,14 @@ class ArdroneDriver(Node):
             self.get_logger().error(f'navdata not published: {type(exc).__name__}: {exc}')
 
     def _publish_navdata(self, packet: Navdata) -> None:
+        ros_now = self.get_clock().now()
+        if self._before_clock(ros_now):
+            return
         self.counters['navdata'] += 1
-        stamp = self.get_clock().now().to_msg()
-        now = time.monotonic()
+        stamp = ros_now.to_msg()
+        # Thinned on the simulated clock when the run has one (at half real time, 50 Hz of wall time would be 100
+        # of the run's), else on the monotonic clock (the system clock may be stepped).
+        now = ros_now.nanoseconds * 1e-9 if self._sim_time else time.monotonic()
         # Every packet updates the state; the sensors go out at navdata_rate: 200 Hz on four topics, each taken by
         # three nodes, is a core's worth of Python on a laptop that also decodes and detects 720p.
         if self.p['navdata_rate'] <= 0.0 or now - self._last_sensors >= 0.98 / self.p['navdata_rate']:
@@ -252,8 +258,11 @@ class ArdroneDriver(Node):
         if camera is None:
             self.counters['frames_dropped_switching'] += 1
             return
+        ros_now = self.get_clock().now()
+        if self._before_clock(ros_now):
+            return
         self.counters['frames'] += 1
-        now_ns = self.get_clock().now().nanoseconds
+        now_ns = ros_now.nanoseconds
         received_ns = now_ns - int((time.monotonic() - received) * 1e9)
         stamp = Time(nanoseconds=self.capture_clock.capture_ns(frame.timestamp_ms, received_ns)).to_msg()
         h, w = frame.image.shape[:2]
@@ -264,6 +273,14 @@ class ArdroneDriver(Node):
         for image_topic, info_topic in (('image', 'info'), (camera + '_image', camera + '_info')):
             self.pub[image_topic].publish(msg)
             self.pub[info_topic].publish(info)
+
+    def _before_clock(self, now) -> bool:
+        """On simulated time, before the first /clock (time 0): nothing to stamp with yet; counted, not published
+        (a frame stamped then would also teach the capture clock an offset 1.8e9 s off)."""
+        if self._sim_time and now.nanoseconds == 0:
+            self.counters['before_clock'] += 1
+            return True
+        return False
 
     def _info_for(self, camera: str, width: int, height: int) -> CameraInfo:
         """The camera_info of an image of this size (the first frames after start come at 360p before the 720p

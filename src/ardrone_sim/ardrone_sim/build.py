@@ -17,10 +17,10 @@ from .scenario import SimScenario, load_scenario
 from .scene import CameraScene, load_camera, load_pad
 
 
-def emulator_from_scenario(path: str | Path, host: str = '127.0.0.1',
-                           ports: tuple[int, int, int] = (0, 0, 0)) -> DroneEmulator:
-    """The scenario's drone, room, sensors and pad (a relative pad path is one of the installed pads); raises
-    ScenarioError naming what is wrong with the file."""
+def emulator_from_scenario(path: str | Path, host: str = '127.0.0.1', ports: tuple[int, int, int] = (0, 0, 0),
+                           real_time_factor: float = 1.0) -> DroneEmulator:
+    """The scenario's drone, room, sensors and pad (a relative pad path is one of the installed pads), its threads
+    (once started) running at real_time_factor; raises ScenarioError naming what is wrong with the file."""
     share = Path(get_package_share_directory('ardrone_sim'))
     sc = load_scenario(path)
     emulator = DroneEmulator(
@@ -32,7 +32,8 @@ def emulator_from_scenario(path: str | Path, host: str = '127.0.0.1',
                        flow_scale=sc.flow_scale, attitude_bias=tuple(sc.attitude_bias),
                        sonar_dropout=sc.sonar_dropout, navdata_loss=sc.navdata_loss,
                        video_latency_max=sc.video_latency_max, frame_loss=sc.frame_loss,
-                       video_bitrate=sc.video_bitrate, ground_effect_height=sc.ground_effect_height))
+                       video_bitrate=sc.video_bitrate, ground_effect_height=sc.ground_effect_height,
+                       real_time_factor=real_time_factor))
     front = load_camera(share / 'camera' / 'ardrone_front.yaml')
     emulator.frame_source = CameraScene(
         load_pad(scenario_pad(sc)), front, load_camera(share / 'camera' / 'ardrone_bottom.yaml'), noise=sc.image_noise,

@@ -12,9 +12,11 @@
 - The room and the sensors (room.py): steady wind and random gusts, the optical flow's wandering bias and scale error
   (which the drone's own hover brakes on), an attitude bias, sonar echoes lost, navdata packets lost, a video latency
   that wanders within its range, frames never captured, and the encoder's bitrate.
-- Time: start() runs the threads on the wall clock. Without them, a caller that owns the clock sets `clock` (what
-  the drone's own time reads: the watchdog, the flight clock, navdata and video timestamps) and drives the same
-  steps itself (datagram(), physics_step(), navdata_packet(), capture()), as landing_bringup's lockstep run does.
+- Time: `clock()` is what the drone's own time reads (the watchdog, the flight clock, navdata and video
+  timestamps, the pace of every thread): the wall clock (time.monotonic) sped up or slowed down by
+  `real_time_factor`, so a simulation can run slower than real time on a busy machine. Without the threads
+  (no start()), a caller that owns the clock sets `clock` and drives the same steps itself (datagram(),
+  physics_step(), navdata_packet(), shoot(), develop()), as landing_bringup's lockstep run does.
 """
 from __future__ import annotations
 
@@ -88,6 +90,7 @@ class EmulatorConfig:
     frame_loss: float = 0.0             # fraction of frames never captured
     video_bitrate: int = 0              # kbit/s of the H.264 encoder (0: constant quality)
     ground_effect_height: float = 0.0   # m (0: no ground effect)
+    real_time_factor: float = 1.0       # simulated seconds per wall second
 
 
 class DroneEmulator:
@@ -108,7 +111,8 @@ class DroneEmulator:
         self.settings: dict[str, str] = {'general:navdata_demo': 'TRUE', 'video:video_channel': '0',
                                          'video:video_codec': '129', 'general:navdata_options': '65537'}
         self.received: deque[str] = deque(maxlen=2000)  # every accepted command, for tests
-        self.clock: Callable[[], float] = time.monotonic
+        self._origin = time.monotonic()
+        self.clock: Callable[[], float] = self._scaled_clock
         self.shot_settings = self.settings  # the settings of the frame being rendered (develop())
         self._noise = np.random.default_rng(config.seed)
         physics_rng = np.random.default_rng([config.seed, 1])
@@ -132,6 +136,16 @@ class DroneEmulator:
         self._frame_number = 0
         self._threads: list[threading.Thread] = []
         self.ports: tuple[int, int, int] | None = None  # bound by start()
+
+    def _scaled_clock(self) -> float:
+        """The wall clock at real_time_factor (time.monotonic itself at 1)."""
+        rate = self.config.real_time_factor
+        now = time.monotonic()
+        return now if rate == 1.0 else self._origin + (now - self._origin) * rate
+
+    def _sleep(self, seconds: float) -> None:
+        """Wait this many seconds of the drone's clock (or until stopped)."""
+        self._stop.wait(max(0.0, seconds) / self.config.real_time_factor)
 
     def _udp(self, port: int) -> socket.socket:
         s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -260,11 +274,11 @@ class DroneEmulator:
 
     def _physics_loop(self) -> None:
         dt = 1.0 / self.config.physics_rate
-        next_step = time.monotonic()
+        next_step = self.clock()
         while not self._stop.is_set():
             self.physics_step(dt)
             next_step += dt
-            self._stop.wait(max(0.0, next_step - time.monotonic()))
+            self._sleep(next_step - self.clock())
 
     def physics_step(self, dt: float) -> None:
         """The room and the drone dt on; 2 s without a command: hover (the drone's watchdog)."""
@@ -286,9 +300,9 @@ class DroneEmulator:
         model.flow_error = self.flow.error((v[0], -v[1]))
 
     def _navdata_loop(self) -> None:
-        next_send = time.monotonic()
+        next_send = self.clock()
         while not self._stop.is_set():
-            self._nav.settimeout(max(0.0005, min(0.1, next_send - time.monotonic())))
+            self._nav.settimeout(max(0.0005, min(0.1, (next_send - self.clock()) / self.config.real_time_factor)))
             try:
                 data, address = self._nav.recvfrom(64)
                 if data[:1] in (b'\x01', b'\x02'):
@@ -296,7 +310,7 @@ class DroneEmulator:
                     self.stats['navdata_wake_ups'] += 1
             except (socket.timeout, OSError):
                 pass
-            now = time.monotonic()
+            now = self.clock()
             if self.navdata_client is None or now < next_send:
                 continue
             full = self.full_navdata()
@@ -387,16 +401,16 @@ class DroneEmulator:
             return
         pending: deque[tuple[float, float, bytes]] = deque()  # capture time, latency, PaVE frame
         period = 1.0 / self.config.video_fps
-        next_frame = time.monotonic()
+        next_frame = self.clock()
         self._encoder_of = None  # a new client starts on an IDR frame
         while not self._stop.is_set():
-            now = time.monotonic()
+            now = self.clock()
             if now >= next_frame and self.frame_source is not None:
                 # A frame that took longer than the period to make delays the next: no burst to catch up
                 next_frame = next_frame + period if next_frame + period > now else now + period
                 latency, frames = self.capture(period)
                 pending.extend((now, latency, frame) for frame in frames)
-            while pending and time.monotonic() - pending[0][0] >= pending[0][1]:
+            while pending and self.clock() - pending[0][0] >= pending[0][1]:
                 try:
                     conn.sendall(pending.popleft()[2])
                     self.stats['video_frames_sent'] += 1
@@ -453,7 +467,7 @@ class DroneEmulator:
             except OSError:
                 return
             k += 1
-            self._stop.wait(period)
+            self._sleep(period)
 
     def _encoder(self, width: int, height: int):
         return h264_encoder(width, height, self.config.video_fps, self.config.video_bitrate)

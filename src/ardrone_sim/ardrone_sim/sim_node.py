@@ -1,20 +1,26 @@
 """ROS 2 node of the simulated AR.Drone: the emulated drone on its sockets (the driver talks to it as to a real one),
-its cameras rendering the pad, and the ground truth on sim/ground_truth (for scoring only)."""
+its cameras rendering the pad, and the ground truth on sim/ground_truth (for scoring only). With publish_clock it
+owns the run's time: /clock, advancing at real_time_factor, which every other node follows (use_sim_time)."""
 from __future__ import annotations
 
 import signal
+import time
 from pathlib import Path
 
 import rclpy
 from ament_index_python.packages import get_package_share_directory
+from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
 
 from .build import emulator_from_scenario, truth_message
 from .scenario import ScenarioError
+
+CLOCK_PERIOD = 0.01  # s of wall time between /clock messages (the nodes' time resolution at real time)
 
 
 class SimNode(Node):
@@ -28,20 +34,39 @@ class SimNode(Node):
             ('at_port', 5556, 'UDP port of AT commands (the drone\'s 5556)'),
             ('navdata_port', 5554, 'UDP port of navdata (the drone\'s 5554)'),
             ('video_port', 5555, 'TCP port of the video stream (the drone\'s 5555)'))]
+        rate = self._parameter('real_time_factor', 1.0, 'simulated seconds per wall second (0.05-20)')
+        self._publishes_clock = self._parameter(
+            'publish_clock', False, 'publish /clock, the simulated time, which every node of the run then follows '
+                                    '(use_sim_time); false: the simulation runs on the wall clock')
+        if not 0.05 <= rate <= 20.0:
+            raise ValueError(f'parameter real_time_factor: {rate} is outside 0.05..20')
+        if rate != 1.0 and not self._publishes_clock:
+            raise ValueError('parameter real_time_factor: needs publish_clock (the nodes would run on the wall clock)')
         try:
-            self.emulator = emulator_from_scenario(path, host, tuple(ports))
+            self.emulator = emulator_from_scenario(path, host, tuple(ports), rate)
         except ScenarioError as exc:
             raise ValueError(f'parameter scenario: {exc}') from exc
+        self._epoch_ns, self._sim_origin = time.time_ns(), self.emulator.clock()
         self.truth = self.create_publisher(Odometry, 'sim/ground_truth', 10)
         self.create_timer(0.02, self.publish_truth)
+        if self._publishes_clock:
+            self.clock_pub = self.create_publisher(Clock, '/clock', 10)
+            self.create_timer(CLOCK_PERIOD, lambda: self.clock_pub.publish(Clock(clock=self.sim_time())))
         self._frame_errors = 0
         self.create_timer(1.0, self.report_frame_errors)
         self.emulator.start()
+        clock = f', /clock at {rate:g}x real time' if self._publishes_clock else ''
         self.get_logger().info(f'simulated AR.Drone from {path} on {host}: AT {self.emulator.ports[0]}, navdata '
-                               f'{self.emulator.ports[1]}, video {self.emulator.ports[2]}')
+                               f'{self.emulator.ports[1]}, video {self.emulator.ports[2]}{clock}')
+
+    def sim_time(self) -> Time:
+        """The simulated time: the wall time the node started at, plus the simulated seconds since."""
+        ns = self._epoch_ns + int((self.emulator.clock() - self._sim_origin) * 1e9)
+        return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
     def publish_truth(self) -> None:
-        self.truth.publish(truth_message(self.emulator, self.get_clock().now().to_msg()))
+        stamp = self.sim_time() if self._publishes_clock else self.get_clock().now().to_msg()
+        self.truth.publish(truth_message(self.emulator, stamp))
 
     def report_frame_errors(self) -> None:
         """A warning when the renderer failed on a frame since the last look (the stream goes on without it)."""

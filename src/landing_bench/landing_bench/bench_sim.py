@@ -90,7 +90,8 @@ def trial(spec: dict) -> dict:
         command += (['--domain-id', str(spec['domain_id'])] if spec.get('domain_id') is not None else []) + (
             ['--params-file', spec['params']] if spec.get('params') else []) + (
             ['--lockstep'] if spec.get('lockstep') else [])
-        done = subprocess.run(command, capture_output=True, text=True, timeout=spec['timeout'] + 90)
+        env = {k: v for k, v in os.environ.items() if k != 'MALLOC_TRIM_THRESHOLD_'}  # a Dask worker's (campaign.py)
+        done = subprocess.run(command, capture_output=True, text=True, timeout=spec['timeout'] + 90, env=env)
         run = next(iter(folder.glob('lockstep-*' if spec.get('lockstep') else 'land-*')), None)
         summary = json.loads((run / 'report.json').read_text())['summary'] if run else {}
         summary['exit_code'] = done.returncode

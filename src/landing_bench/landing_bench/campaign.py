@@ -30,11 +30,16 @@ class Campaign:
     core), or the cluster whose scheduler is at address."""
 
     def __init__(self, address: str | None = None, workers: int | None = None):
+        import dask
         from distributed import Client, LocalCluster
         self._cluster = None
         if address:
             self.client = Client(address)
         else:
+            # Dask starts its workers with MALLOC_TRIM_THRESHOLD_=65536, which every landing started from them
+            # inherits: glibc then hands each frame's arrays back to the kernel and faults them in again, and a
+            # lockstep landing took twice as long (half of it in the kernel). Not for these workers.
+            dask.config.set({'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None})
             self._cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                          processes=True, dashboard_address=None, silence_logs=40)
             self.client = Client(self._cluster)

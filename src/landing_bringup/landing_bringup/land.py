@@ -20,13 +20,16 @@ import os
 import signal
 import sys
 import time
+import traceback
 from datetime import datetime
 from pathlib import Path
 
 import rclpy
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import PoseStamped, Twist
+from landing_bag.evaluation import odometry_row
 from nav_msgs.msg import Odometry
+from rclpy.parameter import Parameter
 from rclpy.time import Time
 from std_msgs.msg import Empty, String
 from std_srvs.srv import Trigger
@@ -36,8 +39,9 @@ from .plots import write_plots
 from .processes import ProcessGroup, executable, free_ports, graph_environment, join_graph
 
 
-# Left out of --record: the per-camera copies of ardrone/image_raw (the same frames again) and the debug image.
-RECORD_EXCLUDE = ('^/ardrone/(front|bottom)/', '^/aruco_pose/debug_image$')
+# Left out of --record: the per-camera copies of ardrone/image_raw (the same frames again), the debug image, and the
+# simulator's /clock (a player of the bag publishes its own).
+RECORD_EXCLUDE = ('^/ardrone/(front|bottom)/', '^/aruco_pose/debug_image$', '^/clock$')
 
 
 def _share(package: str, *parts: str) -> Path:
@@ -69,6 +73,9 @@ def parse_args(argv):
     parser.add_argument('--rate', type=float, default=1.0, help='replay speed factor')
     parser.add_argument('--start', type=float, default=0.0, help='seconds into the bag to replay from')
     parser.add_argument('--topics', nargs='+', default=None, help='topics to replay (default: the sensor inputs)')
+    parser.add_argument('--real-time-factor', type=float, default=None, metavar='R',
+                        help='run the simulation on its own clock at R times real time (0.05-20; below 1 on a busy '
+                             'machine): the simulator publishes /clock and every node follows it (use_sim_time)')
     parser.add_argument('--lockstep', action='store_true',
                         help='fly the simulated landing in this process on a simulated clock, through every node\'s '
                              'core (no DDS, no sockets, no wall clock: the same landing every time, as fast as the '
@@ -76,6 +83,10 @@ def parse_args(argv):
     args = parser.parse_args(argv)
     if args.lockstep and (args.drone_ip or args.replay or args.record):
         parser.error('--lockstep flies the simulator in this process: no --drone-ip, --replay or --record')
+    if args.real_time_factor is not None and (args.drone_ip or args.replay or args.lockstep
+                                              or not 0.05 <= args.real_time_factor <= 20.0):
+        parser.error('--real-time-factor: 0.05-20, for a simulated run through the graph (not with --drone-ip, '
+                     '--replay or --lockstep)')
     if args.domain_id is not None and not 0 <= args.domain_id <= domains.MAX_DOMAIN:
         parser.error(f'--domain-id {args.domain_id}: a ROS domain id is 0-{domains.MAX_DOMAIN} '
                      '(Fast DDS has no ports above)')
@@ -91,8 +102,12 @@ def parse_args(argv):
 class Monitor:
     """This process's node: records phases, estimates, vision, truth and commands; calls landing/start."""
 
-    def __init__(self):
-        self.node = rclpy.create_node('landing_orchestrator')
+    def __init__(self, real_time_factor: float | None = None):
+        # On the simulator's clock when it has one: the report's times are then simulated seconds.
+        self.rate = real_time_factor or 1.0
+        overrides = [Parameter('use_sim_time', Parameter.Type.BOOL, real_time_factor is not None)]
+        self.node = rclpy.create_node('landing_orchestrator', parameter_overrides=overrides)
+        self._sim_time = real_time_factor is not None
         self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': []}
         self.state = None
         n = self.node
@@ -110,10 +125,16 @@ class Monitor:
             (self._sent_at(info), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
         self.start_client = n.create_client(Trigger, 'landing/start')
         self.land_pub = n.create_publisher(Empty, 'ardrone/land', 10)
-        self.t0 = time.monotonic()
+        self.t0 = None if self._sim_time else time.monotonic()
 
     def now(self) -> float:
-        return time.monotonic() - self.t0
+        """Seconds since this monitor started: of the run's clock (from its first /clock on), else monotonic."""
+        if not self._sim_time:
+            return time.monotonic() - self.t0
+        t = self.node.get_clock().now().nanoseconds * 1e-9
+        if self.t0 is None and t > 0.0:
+            self.t0 = t
+        return 0.0 if self.t0 is None else t - self.t0
 
     def _phase(self, phase: str, t: float) -> None:
         if not self.series['phase'] or self.series['phase'][-1][1] != phase:
@@ -121,24 +142,29 @@ class Monitor:
 
     def _vision(self, msg: PoseStamped) -> None:
         """Recorded at the image's capture time, not its (75-200 ms later) arrival."""
-        p = msg.pose.position
-        self.series['vision'].append((self._at_stamp(msg.header), p.x, p.y, p.z))
+        t = self._at_stamp(msg.header)
+        if t is not None:
+            p = msg.pose.position
+            self.series['vision'].append((t, p.x, p.y, p.z))
 
     def _odometry(self, key: str, msg: Odometry) -> None:
         """Position, then yaw, body velocity (x, y) and the position sigma (x), for the report; at the message's
         stamp (as evaluate has it), not its arrival, which a busy machine delays."""
-        p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
-        yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-        sigma = math.sqrt(max(msg.pose.covariance[0], 0.0)) if math.isfinite(msg.pose.covariance[0]) else None
-        self.series[key].append((self._at_stamp(msg.header), p.x, p.y, p.z, yaw, v.x, v.y, sigma))
+        t = self._at_stamp(msg.header)
+        if t is not None:
+            self.series[key].append(odometry_row(t, msg))
 
-    def _at_stamp(self, header) -> float:
-        """A message's stamp on this monitor's time axis (now, less how old the message is)."""
-        return self.now() - (self.node.get_clock().now() - Time.from_msg(header.stamp)).nanoseconds * 1e-9
+    def _at_stamp(self, header) -> float | None:
+        """A message's stamp on this monitor's time axis (now, less how old the message is); None before this
+        monitor has heard the run's clock."""
+        now = self.now()
+        if self._sim_time and self.t0 is None:
+            return None
+        return now - (self.node.get_clock().now() - Time.from_msg(header.stamp)).nanoseconds * 1e-9
 
     def _sent_at(self, info: dict) -> float:
         """When a message was published (its DDS source timestamp, this machine's clock), on this monitor's axis."""
-        return self.now() - (self.node.get_clock().now().nanoseconds - info['source_timestamp']) * 1e-9
+        return self.now() - (time.time_ns() - info['source_timestamp']) * 1e-9 * self.rate
 
     def wait_for_truth(self, after: float, seconds: float = 3.0) -> None:
         """Spin until the simulator's truth is in up to `after` (so the landing error is where the drone was then,
@@ -180,14 +206,14 @@ def main(argv=None) -> int:
     children = ProcessGroup(run_dir)
     if args.record:
         children.start('record', [executable('landing_bag', 'record'), str(run_dir / 'bag'), '--storage',
-                                  args.storage, '--exclude', *RECORD_EXCLUDE], env)
+                                  args.storage, '--exclude', *RECORD_EXCLUDE, *_sim_time(args, [])], env)
     for label, command in argv_of.items():
         children.start(label, command, env)
     rclpy.init()
     interrupted = []
     signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
     signal.signal(signal.SIGTERM, lambda *_: interrupted.append(True))  # stop the graph, as for Ctrl-C
-    monitor = Monitor()
+    monitor = Monitor(args.real_time_factor)
     try:
         code, outcome = _fly(args, monitor, children, interrupted, real)
     finally:
@@ -224,7 +250,10 @@ def _lockstep(args, run_dir: Path) -> int:
     try:
         result = run.run(args.timeout, progress)
     except KeyboardInterrupt:
-        return 130
+        result = run.result('interrupted', 130)
+    except Exception as exc:  # noqa: BLE001 - a fault of one of the cores: the run folder says what happened
+        traceback.print_exc()
+        result = run.result(f'a core failed at {run.t:.2f} s: {type(exc).__name__}: {exc}', 3)
     wall = time.perf_counter() - started
     summary = _report(result.series, result.outcome, result.code, args, run_dir,
                       {'counters': result.counters, 'simulated_s': round(run.t, 3), 'wall_s': round(wall, 3)})
@@ -270,8 +299,15 @@ def _claim_domain(args) -> domains.Claim | None:
     return claim
 
 
+def _sim_time(args, ros: list[str]) -> list[str]:
+    """The ROS arguments ros, and use_sim_time when the simulator owns the clock."""
+    if args.real_time_factor is None:
+        return ros
+    return (ros or ['--ros-args']) + ['-p', 'use_sim_time:=true']
+
+
 def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
-    ros = ['--ros-args', '--params-file', params]
+    ros = _sim_time(args, ['--ros-args', '--params-file', params])
     commands = {}
     if real:
         driver = ['-p', f'drone_ip:={args.drone_ip}']
@@ -285,6 +321,8 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
         commands['sim'] = [executable('ardrone_sim', 'ardrone_sim_node'), '--ros-args', '-p',
                            f'scenario:={scenario_path}', '-p', f'at_port:={at}', '-p', f'navdata_port:={nav}',
                            '-p', f'video_port:={video}']
+        if args.real_time_factor is not None:
+            commands['sim'] += ['-p', 'publish_clock:=true', '-p', f'real_time_factor:={args.real_time_factor}']
         driver = ['-p', 'drone_ip:=127.0.0.1', '-p', f'at_port:={at}', '-p', f'navdata_port:={nav}',
                   '-p', f'video_port:={video}', '-p', f'navdata_local_port:={local}']
         pad = scenario_pad(scenario)

@@ -143,17 +143,17 @@ class Lockstep:
                 started = next_progress = self.t + START_AFTER
             if started is not None and self.controller.phase == 'idle' and self.t >= started:
                 if not self.controller.start():
-                    return self._result(f'landing/start refused: {self.controller.phase}', 1)
+                    return self.result(f'landing/start refused: {self.controller.phase}', 1)
             if self.t >= next_control:
                 next_control += self.control_period
                 self._control()
             phase = self.controller.phase
             if phase == 'landed':
-                return self._result('landed', 0)
+                return self.result('landed', 0)
             if phase == 'aborted':
-                return self._result('aborted', 1)
+                return self.result('aborted', 1)
             if started is not None and self.t - started > timeout:
-                return self._result(f'timed out after {timeout:.0f} s', 1)
+                return self.result(f'timed out after {timeout:.0f} s', 1)
         raise AssertionError('unreachable')
 
     # The driver's side ---------------------------------------------------------------------------------------------
@@ -258,7 +258,8 @@ class Lockstep:
         if not self.series['phase'] or self.series['phase'][-1][1] != decision.phase:
             self.series['phase'].append((self.t, decision.phase))
 
-    def _result(self, outcome: str, code: int) -> Result:
+    def result(self, outcome: str, code: int) -> Result:
+        """The landing so far, ended with outcome (land's words) and exit code."""
         counters = {'driver': dict(self.counters, frames_decoded=self.decoder.decoded,
                                    decode_errors=self.decoder.errors),
                     'emulator': dict(self.emulator.stats), 'aruco_pose': dict(self.cores.stream.counters),
