@@ -89,7 +89,8 @@ def trial(spec: dict) -> dict:
                    '--timeout', str(spec['timeout']), '--runs-dir', str(folder)]
         command += (['--domain-id', str(spec['domain_id'])] if spec.get('domain_id') is not None else []) + (
             ['--params-file', spec['params']] if spec.get('params') else []) + (
-            ['--lockstep'] if spec.get('lockstep') else [])
+            ['--lockstep'] if spec.get('lockstep') else []) + (
+            ['--real-time-factor', str(spec['real_time_factor'])] if spec.get('real_time_factor') else [])
         env = {k: v for k, v in os.environ.items() if k != 'MALLOC_TRIM_THRESHOLD_'}  # a Dask worker's (campaign.py)
         done = subprocess.run(command, capture_output=True, text=True, timeout=spec['timeout'] + 90, env=env)
         run = next(iter(folder.glob('lockstep-*' if spec.get('lockstep') else 'land-*')), None)
@@ -125,9 +126,13 @@ def main(argv=None) -> int:
     parser.add_argument('--lockstep', action='store_true',
                         help='fly each landing in lockstep on a simulated clock (land --lockstep: every node\'s core '
                              'in one process, no DDS or sockets), instead of through the live graph')
+    parser.add_argument('--real-time-factor', type=float, default=None, metavar='R',
+                        help='run each landing through the graph on the simulator\'s clock at R times real time')
     parser.add_argument('--out', default='runs/bench_sim.json')
     args = parser.parse_args(argv)
     workers = args.workers or max(1, (os.cpu_count() or 2) // 2)
+    if args.lockstep and args.real_time_factor:
+        parser.error('--real-time-factor is for landings through the graph; a lockstep one has no wall clock')
     if args.domain_id is not None and (workers > 1 or args.scheduler):
         parser.error('--domain-id: trials at once need a domain each; leave it out, or give --workers 1')
     out = Path(args.out)
@@ -144,7 +149,7 @@ def main(argv=None) -> int:
                     continue
                 specs = [{'family': name, 'k': k, 'paper': paper, 'timeout': args.timeout, 'params': params,
                           'domain_id': args.domain_id, 'keep_beyond': args.keep_beyond, 'failures': str(failures),
-                          'lockstep': args.lockstep}
+                          'lockstep': args.lockstep, 'real_time_factor': args.real_time_factor}
                          for k in range(count)]
                 key = f'{name}: {label}'
                 trials[key] = campaign.map(trial, specs, key)
