@@ -10,6 +10,7 @@ fix fused the moment it arrives, 75-200 ms after capture as the scenario's laten
 loopback UDP and TCP). The live graph (`land`) stays the check of those."""
 from __future__ import annotations
 
+import itertools
 import math
 import multiprocessing
 from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor
@@ -112,7 +113,7 @@ class Lockstep:
         frame_period = 1.0 / self.emulator.config.video_fps
         next_link = next_frame = next_control = next_ekf = next_truth = 0.0
         started = next_progress = None
-        for k in range(1, 1 << 62):
+        for k in itertools.count(1):
             self.emulator.physics_step(dt)
             self.t = k * dt
             self._navdata()
@@ -154,7 +155,6 @@ class Lockstep:
                 return self.result('aborted', 1)
             if started is not None and self.t - started > timeout:
                 return self.result(f'timed out after {timeout:.0f} s', 1)
-        raise AssertionError('unreachable')
 
     # The driver's side ---------------------------------------------------------------------------------------------
 
