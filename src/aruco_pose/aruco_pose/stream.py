@@ -61,7 +61,7 @@ class ImageStream:
         self.counters = Counter(images=0, dropped=0, rescaled=0, no_camera_info=0, detected=0, poses=0,
                                 held=0, superseded=0)
         self._active_frame: str | None = None
-        self._held: tuple | None = None     # (image, when it came, s)
+        self._held: tuple | None = None     # (image, when it (or the image it replaced) began waiting, s)
         self._imu_heard: float | None = None
 
     @classmethod
@@ -103,18 +103,26 @@ class ImageStream:
 
     def offer(self, msg, now: float) -> list:
         """An image received at now (s): [(image, (mono8, result) or None)] for the images analysed now. It waits
-        (at most imu_wait) while the IMU is heard but has not reached its stamp yet: a busy node takes its IMU
-        queue late, and without the tilt prior a far marker's pose can come out mirrored. A newer image replaces
-        a held one (counted as superseded), as the one-deep image queue does."""
+        while the IMU is heard but has not reached its stamp yet: a busy node takes its IMU queue late, and
+        without the tilt prior a far marker's pose can come out mirrored. When a newer image comes, the waiting
+        one is analysed if an IMU sample within imu_max_age of it has come meanwhile, else it is dropped (counted
+        as superseded) and the newer one waits on in its place: never longer than imu_wait after the first of
+        them (a replay at 4x, whose IMU stayed a few frames behind, once had each image replace the last and
+        nearly none analysed)."""
         released = self.expire(now)
+        since = now
         if self._held is not None:
-            self.counters['superseded'] += 1
-            self._held = None
+            if self._imu_at(stamp_ns(self._held[0].header)) is not None:
+                released += self._release()
+            else:
+                self.counters['superseded'] += 1
+                since, self._held = self._held[1], None
         waiting = self.use_imu and self._imu_heard is not None and now - self._imu_heard <= self.imu_wait and (
             not self.imu or self.imu[-1][0] < stamp_ns(msg.header))
         if waiting and self.imu_wait > 0:
             self.counters['held'] += 1
-            self._held = (msg, now)
+            self._held = (msg, since)
+            released += self.expire(now)
             return released
         return released + [(msg, self._analyse(msg))]
 

@@ -55,11 +55,24 @@ def test_a_held_image_is_analysed_after_imu_wait_and_a_newer_one_replaces_it(par
     stream, image, imu = parts
     stream.imu_sample(imu(9.5), now=10.0)
     assert stream.offer(image(9.9), now=10.0) == []
-    assert stream.offer(image(9.95), now=10.05) == []
+    assert stream.offer(image(9.95), now=10.05) == []   # no IMU near 9.9 came: dropped, this one waits on
     assert stream.counters['superseded'] == 1
-    assert stream.expire(now=10.2) == []                 # waited 0.15 s of its 0.2
-    released = stream.expire(now=10.26)
+    assert stream.expire(now=10.19) == []
+    released = stream.expire(now=10.21)                 # imu_wait after the first of them began waiting
     assert [msg.header.stamp.nanosec for msg, _ in released] == [950_000_000] and released[0][1] is not None
+
+
+def test_images_that_keep_coming_ahead_of_a_lagging_imu_are_analysed_not_replaced(parts):
+    """The IMU a few frames behind, as at 4x: each image is analysed once an IMU sample near it has come, when the
+    next image arrives; before, each replaced the last and hardly any was analysed."""
+    stream, image, imu = parts
+    analysed = []
+    for k in range(10):
+        t = 10.0 + k / 60
+        stream.imu_sample(imu(t - 0.05), now=t + 0.01)
+        analysed += stream.offer(image(t), now=t + 0.01)
+    assert len(analysed) == 9 and stream.counters['superseded'] == 0
+    assert all(result is not None and result[1].pose is not None for _, result in analysed)
 
 
 def test_without_imu_heard_lately_an_image_is_analysed_at_once(parts):
