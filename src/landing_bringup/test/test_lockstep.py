@@ -55,3 +55,7 @@ def test_land_lockstep_writes_the_run_folder_and_refuses_a_real_drone(tmp_path, 
     with pytest.raises(SystemExit):
         land(['--lockstep', '--drone-ip', '192.168.1.1'])
     assert '--lockstep flies the simulator in this process' in capsys.readouterr().err
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('landing_controller:\n  ros__parameters:\n    kp: 99.0\n')
+    assert land(['--lockstep', '--params-file', str(bad), '--runs-dir', str(tmp_path)]) == 2
+    assert 'parameter kp: 99.0 is outside 0.0..20.0' in capsys.readouterr().err
