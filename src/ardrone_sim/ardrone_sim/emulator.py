@@ -127,12 +127,12 @@ class DroneEmulator:
         self.last_command_time = self.clock()
         self.takeoff_bit = config.start[2] > 0.0  # a drone that starts in the air flies until told to land
         self.pcmd: tuple | None = None
-        self.flight_start: float | None = None  # monotonic time of the first progressive PCMD
+        self.flight_start: float | None = None  # clock() of the first progressive PCMD
         self.navdata_client: tuple | None = None
         self.sequence = 0
         self._emergency_edge = False
         self._stop = threading.Event()
-        self._encoder_of: tuple | None = None  # (channel, width, encoder) of capture()
+        self._encoder_of: tuple | None = None  # (channel, width, encoder) of develop()
         self._frame_number = 0
         self._threads: list[threading.Thread] = []
         self.ports: tuple[int, int, int] | None = None  # bound by start()
@@ -155,7 +155,7 @@ class DroneEmulator:
         return s
 
     def start(self) -> DroneEmulator:
-        """Open the sockets and start the threads, on the wall clock."""
+        """Open the sockets and start the threads, paced on clock() (the wall clock at real_time_factor)."""
         config = self.config
         self._at = self._udp(config.at_port)
         self._nav = self._udp(config.navdata_port)
