@@ -235,14 +235,12 @@ def _print_outcome(outcome: str, summary: dict, run_dir: Path) -> None:
 
 
 def _lockstep(args, run_dir: Path) -> int:
-    from ardrone_sim.scenario import ScenarioError
     from .lockstep import Lockstep
-    from .offline import ParameterError
     scenario = args.scenario or str(_share('ardrone_sim', 'sim', 'indoor.yaml'))
     params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
     try:
         run = Lockstep(scenario, params)
-    except (ScenarioError, ParameterError, ValueError, OSError) as exc:
+    except (ValueError, OSError) as exc:  # a bad scenario or parameter (ScenarioError, ParameterError), a file
         print(f'land: {exc}', file=sys.stderr)
         return 2
     started = time.perf_counter()
