@@ -47,6 +47,25 @@ fi
 # shellcheck source=/dev/null
 source "$venv/bin/activate"
 mkdir -p "$ws/log"
-colcon --log-base "$ws/log" build --symlink-install --base-paths "$ws/src" \
+# A sourced Jazzy has the whole tf2_msgs; the pip path builds src/tf2_msgs (its TFMessage) with the C compiler and CMake.
+skip=()
+if [ "${ROS_DISTRO:-}" = jazzy ]; then
+  skip=(--packages-skip tf2_msgs)
+elif ! command -v cmake >/dev/null || ! command -v c++ >/dev/null; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "setup: installing cmake and a C/C++ compiler (for src/tf2_msgs)"
+    apt-get update -qq && apt-get install -y -qq cmake build-essential >/dev/null
+  else
+    echo "setup: src/tf2_msgs needs cmake and a C/C++ compiler (sudo apt-get install cmake build-essential)" >&2
+    exit 1
+  fi
+fi
+# CMake finds the wheels' packages, and rosidl their type supports, through these (env.sh sets the latter too).
+export CMAKE_PREFIX_PATH="$venv${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
+case ":${AMENT_PREFIX_PATH:-}:" in
+  *":$venv:"*) ;;
+  *) export AMENT_PREFIX_PATH="${AMENT_PREFIX_PATH:+$AMENT_PREFIX_PATH:}$venv" ;;
+esac
+colcon --log-base "$ws/log" build --symlink-install --base-paths "$ws/src" "${skip[@]}" \
   --build-base "$ws/build" --install-base "$ws/install" --event-handlers console_direct- > "$ws/log/colcon-build.txt" 2>&1 \
   || { cat "$ws/log/colcon-build.txt" >&2; echo "setup: colcon build failed" >&2; exit 1; }

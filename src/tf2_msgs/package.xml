@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>tf2_msgs</name>
+  <version>0.36.0</version>
+  <description>
+    tf2_msgs/msg/TFMessage, the message of /tf and /tf_static, built from its definition for the pip path (the
+    Jazzy wheels on PyPI have no tf2_msgs). scripts/setup.sh skips this package when a ROS 2 Jazzy install is sourced,
+    whose tf2_msgs is the full package; the definition is the same, so is the type hash RViz and Foxglove check.
+  </description>
+  <maintainer email="dev@example.com">landing team</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>geometry_msgs</depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>
