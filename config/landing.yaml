@@ -12,6 +12,7 @@ aruco_pose:
     imu_max_age: 0.1              # largest image-to-IMU stamp gap to use the IMU, s
     imu_wait: 0.2                 # longest an image waits for the IMU to reach its stamp, s
     pad_frame: landing_pad
+    base_frame: base_link         # parent of the camera mountings on /tf_static
     front_camera_frame: ardrone_front_optical
     bottom_camera_frame: ardrone_bottom_optical
     front_camera_xyz: [0.21, 0.0, 0.0]

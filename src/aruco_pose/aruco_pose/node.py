@@ -1,4 +1,5 @@
-"""ROS 2 node: ardrone/image_raw + camera_info (+ imu) -> aruco_pose/pose, pose_with_covariance, debug_image."""
+"""ROS 2 node: ardrone/image_raw + camera_info (+ imu) -> aruco_pose/pose, pose_with_covariance, debug_image; and,
+latched, the cameras' mountings on /tf_static and the pad on aruco_pose/pad_markers."""
 from __future__ import annotations
 
 import os
@@ -13,10 +14,13 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import CameraInfo, Image, Imu
+from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import MarkerArray
 
+from .display import mount_transforms, pad_markers
 from .frames import quaternion_xyzw
 from .stream import PARAMETERS, ImageStream, ParameterError
 
@@ -48,6 +52,7 @@ class ArucoPoseNode(Node):
             f'counters: {dict(self.counters)}, '
             f'edge fits replaced by cornerSubPix: {self.estimator.detector.edge_fallbacks}'))
         pad = self.estimator.pad
+        self._publish_latched(p['base_frame'])
         self.get_logger().info(f'pad {p["pad_file"]}: {pad.dictionary}, markers {[m.id for m in pad.markers]}')
 
     def _declare_parameters(self) -> dict:
@@ -60,6 +65,17 @@ class ArucoPoseNode(Node):
                 descriptor.floating_point_range = [FloatingPointRange(from_value=bounds[0], to_value=bounds[1])]
             values[name] = self.declare_parameter(name, default, descriptor).value
         return values
+
+    def _publish_latched(self, base_frame: str) -> None:
+        """The camera mountings and the pad, once: late joiners (RViz, a recorder) get them from the publisher, as
+        tf2's static broadcaster does."""
+        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        stamp = self.get_clock().now().to_msg()
+        self.tf_static_pub = self.create_publisher(TFMessage, '/tf_static', latched)
+        self.tf_static_pub.publish(TFMessage(transforms=mount_transforms(self.stream.mounts, base_frame, stamp)))
+        self.pad_pub = self.create_publisher(MarkerArray, 'aruco_pose/pad_markers', latched)
+        self.pad_pub.publish(pad_markers(self.estimator.pad, self.pad_frame, stamp))
 
     def _warn_once(self, key: str, text: str) -> None:
         if key not in self._warned:

@@ -33,6 +33,7 @@ PARAMETERS = {  # name: (default, description, range); pad_file's default is the
     'imu_wait': (0.2, 'longest an image waits for IMU samples up to its stamp (a busy node takes them late), s',
                  (0.0, 2.0)),
     'pad_frame': ('landing_pad', 'frame of the published pose', None),
+    'base_frame': ('base_link', 'the drone\'s body frame, parent of the camera mountings on /tf_static', None),
     'front_camera_frame': ('ardrone_front_optical', 'frame_id of front camera images', None),
     'bottom_camera_frame': ('ardrone_bottom_optical', 'frame_id of bottom camera images', None),
     'front_camera_xyz': (list(FRONT_CAMERA_MOUNT[0]), 'front optical frame in base_link, m', None),

@@ -9,9 +9,12 @@ from ardrone_sim.render import PadRenderer
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from scipy.spatial.transform import Rotation
 from render_helpers import camera, drone_frame
 from sensor_msgs.msg import CameraInfo, Image, Imu
+from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import Marker, MarkerArray
 
 from aruco_pose.node import ArucoPoseNode, ParameterError
 from aruco_pose.pad import load_pad
@@ -108,6 +111,38 @@ def test_poses_come_out_with_the_image_stamp_frame_and_value(graph, config_dir):
     assert np.allclose(covariance, covariance.T) and np.all(np.linalg.eigvalsh(covariance) > 0)
     assert _wait(lambda: debug)  # someone subscribes, so the drawn image comes out
     assert debug[0].encoding == 'bgr8' and (debug[0].width, debug[0].height) == (cam.width, cam.height)
+
+
+def test_a_late_subscriber_gets_the_camera_mountings_on_tf_static_and_the_pad_markers(graph, config_dir):
+    node, peer = graph
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    tf_static, markers = [], []
+    peer.create_subscription(TFMessage, '/tf_static', tf_static.append, latched)
+    peer.create_subscription(MarkerArray, 'aruco_pose/pad_markers', markers.append, latched)
+    assert _wait(lambda: tf_static and markers)
+    transforms = {t.child_frame_id: t for t in tf_static[0].transforms}
+    assert set(transforms) == {'ardrone_front_optical', 'ardrone_bottom_optical'}
+    axes = {}
+    for frame, t in transforms.items():
+        assert t.header.frame_id == 'base_link'
+        r = t.transform.rotation
+        axes[frame] = Rotation.from_quat([r.x, r.y, r.z, r.w]).as_matrix()
+    # REP-103 optical frames: z along the view, x to the image's right, y down it. The front camera looks forward
+    # (base_link x) with the image's right to the drone's right (-y); the bottom camera looks down (-z).
+    np.testing.assert_allclose(axes['ardrone_front_optical'][:, 2], [1, 0, 0], atol=1e-9)
+    np.testing.assert_allclose(axes['ardrone_front_optical'][:, 0], [0, -1, 0], atol=1e-9)
+    np.testing.assert_allclose(axes['ardrone_bottom_optical'][:, 2], [0, 0, -1], atol=1e-9)
+    front = transforms['ardrone_front_optical'].transform.translation
+    assert (front.x, front.y, front.z) == (0.21, 0.0, 0.0)
+
+    pad = load_pad(config_dir / 'pads' / 'paper_130mm.yaml')
+    squares = [m for m in markers[0].markers if m.type == Marker.CUBE]
+    labels = [m for m in markers[0].markers if m.type == Marker.TEXT_VIEW_FACING]
+    assert len(squares) == len(labels) == len(pad.markers)
+    for square, label, marker in zip(squares, labels, pad.markers):
+        assert square.header.frame_id == 'landing_pad' and label.text == str(marker.id)
+        assert (square.pose.position.x, square.pose.position.y) == marker.position
+        assert square.scale.x == square.scale.y == marker.size
 
 
 def test_bad_images_are_dropped_and_counted_and_the_node_keeps_running(graph, config_dir):

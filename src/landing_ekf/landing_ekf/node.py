@@ -1,4 +1,5 @@
-"""ROS 2 node: aruco_pose/pose_with_covariance, ardrone/imu, ardrone/velocity, ardrone/sonar -> landing/odom.
+"""ROS 2 node: aruco_pose/pose_with_covariance, ardrone/imu, ardrone/velocity, ardrone/sonar -> landing/odom, with
+the same pose as /tf (landing_pad -> base_link) and the flown path on landing/path.
 
 landing/odom (nav_msgs/Odometry, landing_pad -> base_link) is published at a fixed rate once the filter has seen the
 pad: the pose with its covariance (roll and pitch from the IMU), and as REP-105 asks the twist in base_link. Every
@@ -11,7 +12,7 @@ import time
 
 import rclpy
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
@@ -22,7 +23,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
 
+from .display import PATH_EVERY, FlownPath, odometry_transform
 from .inputs import FilterInputs, filter_config, odometry_message, parameter_specs
 
 
@@ -41,6 +44,9 @@ class LandingEkfNode(Node):
         self.counters = self.inputs.counters
         self.p = p
         self.odom_pub = self.create_publisher(Odometry, 'landing/odom', 10)
+        self.tf_pub = self.create_publisher(TFMessage, '/tf', 100)  # tf2's broadcaster QoS
+        self.path_pub = self.create_publisher(Path, 'landing/path', 1)
+        self.path = FlownPath()
         self.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', self.on_vision, 10)
         # Best effort as the driver publishes, 0.2 s of navdata deep (at the driver's 50 Hz): while a late fix
         # rewinds the filter (tens of ms on a busy machine) navdata waits; a deeper queue would, on a machine too
@@ -55,7 +61,7 @@ class LandingEkfNode(Node):
         # A replayed bag that loops sends the clock back: the history no longer applies.
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(seconds=-1.0), on_clock_change=True),
-            post_callback=lambda jump: self.inputs.time_jumped(-jump.delta.nanoseconds * 1e-9))
+            post_callback=self._clock_jumped)
 
     def _declare_parameters(self) -> dict:
         specs = parameter_specs()
@@ -85,6 +91,10 @@ class LandingEkfNode(Node):
     def _time_jumped(self, back: float) -> None:
         self.get_logger().warning(f'time jumped back {back:.1f} s (a replay looping?): filter reset')
 
+    def _clock_jumped(self, jump) -> None:
+        self.inputs.time_jumped(-jump.delta.nanoseconds * 1e-9)
+        self.path.clear()
+
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
@@ -113,6 +123,7 @@ class LandingEkfNode(Node):
 
     def on_reset(self, _request, response):
         self.filter.reset()
+        self.path.clear()
         response.success, response.message = True, 'filter reset: waiting for the next vision fix'
         return response
 
@@ -127,6 +138,9 @@ class LandingEkfNode(Node):
         msg = odometry_message(odom, self.inputs.angular, now_time.to_msg(), self.p['pad_frame'],
                                self.p['base_frame'])
         self.odom_pub.publish(msg)
+        self.tf_pub.publish(TFMessage(transforms=[odometry_transform(msg)]))
+        if self.path.add(msg) and self.path.kept % PATH_EVERY == 1 and self.path_pub.get_subscription_count():
+            self.path_pub.publish(self.path.message())
 
 
 def main(args=None) -> int:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import rclpy
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -16,6 +16,7 @@ from rclpy.time import Time
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
 
 from landing_ekf.flights import SensorConfig, cruise_flight, sensor_events
 from landing_ekf.model import rotation
@@ -103,8 +104,10 @@ def _message(event, t0):
 def test_live_flight_gives_odometry_close_to_the_truth(graph):
     node, peer = graph
     pubs = _publishers(peer)
-    odom = []
+    odom, tf, paths = [], [], []
     peer.create_subscription(Odometry, 'landing/odom', odom.append, 50)
+    peer.create_subscription(TFMessage, '/tf', tf.append, 100)
+    peer.create_subscription(Path, 'landing/path', paths.append, 10)
     end = time.monotonic() + 10
     while pubs['vision'].get_subscription_count() == 0 and time.monotonic() < end:
         time.sleep(0.05)
@@ -134,6 +137,7 @@ def test_live_flight_gives_odometry_close_to_the_truth(graph):
     cov = np.array(odom[-1].pose.covariance).reshape(6, 6)
     assert np.allclose(cov, cov.T) and np.all(np.linalg.eigvalsh(cov) > 0)
     assert node.counters['vision_fused'] > 20 and node.counters['velocity_fused'] > 100
+    _check_tf_and_path(odom, tf, paths)
 
     reset = peer.create_client(Trigger, 'landing_ekf/reset')
     assert reset.wait_for_service(timeout_sec=5)
@@ -144,6 +148,32 @@ def test_live_flight_gives_odometry_close_to_the_truth(graph):
     count = len(odom)
     time.sleep(0.3)
     assert future.result().success and len(odom) <= count + 1  # no odometry until vision comes back
+    assert not node.path.poses  # the path starts over with the filter
+
+
+def _check_tf_and_path(odom, tf, paths):
+    """Every /tf message is the pose of the landing/odom of its stamp (landing_pad -> base_link), and landing/path
+    holds those poses, 0.1 s apart, oldest first."""
+    by_stamp = {Time.from_msg(m.header.stamp).nanoseconds: m.pose.pose for m in odom}
+    matched = 0
+    for message in tf:
+        (t,) = message.transforms
+        assert (t.header.frame_id, t.child_frame_id) == ('landing_pad', 'base_link')
+        pose = by_stamp.get(Time.from_msg(t.header.stamp).nanoseconds)
+        if pose is None:
+            continue  # its odometry was not taken (a busy machine): the transforms that were are compared
+        matched += 1
+        assert (t.transform.translation.x, t.transform.translation.y, t.transform.translation.z) == \
+            (pose.position.x, pose.position.y, pose.position.z)
+        assert t.transform.rotation == pose.orientation
+    assert matched > 100
+    assert paths, 'no landing/path'
+    path = paths[-1]
+    assert path.header.frame_id == 'landing_pad' and len(path.poses) > 20
+    stamps = np.array([Time.from_msg(p.header.stamp).nanoseconds for p in path.poses])
+    assert np.all(np.diff(stamps) >= 0.099e9)
+    kept = [p for p in path.poses if Time.from_msg(p.header.stamp).nanoseconds in by_stamp]
+    assert len(kept) > 20 and all(p.pose == by_stamp[Time.from_msg(p.header.stamp).nanoseconds] for p in kept)
 
 
 def test_bad_messages_are_rejected_counted_and_survived(graph):
