@@ -50,6 +50,7 @@ def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(
     with Bag(folder / 'bag') as bag:
         assert RECORDED_TOPICS <= set(bag.topics)
         assert bag.topics['/ardrone/image_raw'] == 'sensor_msgs/msg/Image'
+    _check_what_a_viewer_needs(folder / 'bag')
     assert any(p.suffix == '.mcap' for p in (folder / 'bag').iterdir())
     done = _run([installed('landing_bringup', 'evaluate'), str(folder / 'bag')], tmp_path)
     assert done.returncode == 0, done.stderr
@@ -61,6 +62,27 @@ def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(
     assert offline['detections'] >= 20 and offline['vision_error_m']['horizontal']['median'] < 0.03
     assert 75 <= offline['latency_ms']['vision']['median'] < 400  # the drone's 75-200 ms video latency and more
     assert (next(tmp_path.glob('evaluate-*')) / 'xyz.png').exists()
+
+
+def _check_what_a_viewer_needs(path):
+    """The camera mountings (latched, sent before the recorder subscribed), the pad, the drone's transform each
+    time the filter published, and the flown path: what RViz draws a landing from."""
+    viewer = {'/tf_static', '/tf', '/aruco_pose/pad_markers', '/landing/path'}
+    with Bag(path, topics=viewer | {'/landing/odom'}) as bag:
+        assert bag.topics['/tf'] == bag.topics['/tf_static'] == 'tf2_msgs/msg/TFMessage'
+        got = {topic: [] for topic in viewer | {'/landing/odom'}}
+        for m in bag.messages():
+            got[m.topic].append(TYPESTORE.deserialize_cdr(m.data, m.msgtype))
+    (static,) = got['/tf_static']
+    assert {(t.header.frame_id, t.child_frame_id) for t in static.transforms} == {
+        ('base_link', 'ardrone_front_optical'), ('base_link', 'ardrone_bottom_optical')}
+    (pad,) = got['/aruco_pose/pad_markers']
+    assert [m.text for m in pad.markers if m.text] == ['42']
+    assert abs(len(got['/tf']) - len(got['/landing/odom'])) <= 2
+    last = got['/tf'][-1].transforms[0]
+    assert (last.header.frame_id, last.child_frame_id) == ('landing_pad', 'base_link')
+    assert abs(last.transform.translation.z) < 0.2  # landed
+    assert got['/landing/path'] and len(got['/landing/path'][-1].poses) > 50
 
 
 def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recorded, tmp_path, domain_id):

@@ -39,7 +39,8 @@ class Recorder(Node):
         self.discover()
 
     def discover(self) -> None:
-        """Subscribe to every new topic that qualifies, with the publishers' reliability (as ros2 bag does)."""
+        """Subscribe to every new topic that qualifies, with the publishers' reliability, and transient local when
+        every publisher latches (/tf_static: sent before the recorder came), as ros2 bag does."""
         for topic, types in self.get_topic_names_and_types():
             if topic in self.subscriptions_by_topic or not self._qualifies(topic):
                 continue
@@ -54,7 +55,10 @@ class Recorder(Node):
             if not publishers:
                 continue
             best_effort = any(p.qos_profile.reliability == QoSReliabilityPolicy.BEST_EFFORT for p in publishers)
-            qos = QoSProfile(depth=200, durability=QoSDurabilityPolicy.VOLATILE,
+            latched = all(p.qos_profile.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL for p in publishers)
+            qos = QoSProfile(depth=200,
+                             durability=QoSDurabilityPolicy.TRANSIENT_LOCAL if latched else
+                             QoSDurabilityPolicy.VOLATILE,
                              reliability=QoSReliabilityPolicy.BEST_EFFORT if best_effort else
                              QoSReliabilityPolicy.RELIABLE)
             self.subscriptions_by_topic[topic] = self.create_subscription(
