@@ -22,7 +22,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'ardrone_driver = ardrone_driver.node:main',
+            'ardrone_driver = ardrone_driver.entry:main',
             'navdata_dump = ardrone_driver.navdata_dump:main',
             'pave_dump = ardrone_driver.pave_dump:main',
         ],

@@ -23,5 +23,5 @@ setup(
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={'console_scripts': ['ardrone_emulator = ardrone_sim.emulator_main:main',
-                                      'ardrone_sim_node = ardrone_sim.sim_node:main']},
+                                      'ardrone_sim_node = ardrone_sim.entry:main']},
 )

@@ -22,7 +22,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'aruco_pose_node = aruco_pose.node:main',
+            'aruco_pose_node = aruco_pose.entry:main',
             'detect_folder = aruco_pose.detect_folder:main',
         ],
     },

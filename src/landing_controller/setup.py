@@ -17,5 +17,5 @@ setup(
     description='Landing state machine and PID guidance.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': ['landing_controller_node = landing_controller.node:main']},
+    entry_points={'console_scripts': ['landing_controller_node = landing_controller.entry:main']},
 )

@@ -19,7 +19,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'landing_ekf_node = landing_ekf.node:main',
+            'landing_ekf_node = landing_ekf.entry:main',
             'bench_ekf = landing_ekf.bench:main',
         ],
     },

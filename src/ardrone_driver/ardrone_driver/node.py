@@ -11,24 +11,22 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import time
 
-import rclpy
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import Twist, TwistStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import LivelinessPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
+
+from landing_common.node_process import run_node
 
 from . import conversions
 from .at_commands import session_ids
@@ -313,28 +311,6 @@ class ArdroneDriver(Node):
         return super().destroy_node()
 
 
-def main(args=None) -> int:
-    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
-    # first, under threads and callbacks still publishing: 'publisher's context is invalid'). Both are set here,
-    # as rclpy's would be: a process started in the background of a script inherits SIGINT ignored.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
-    try:
-        node = ArdroneDriver()
-    except (ParameterError, ParameterException, OSError) as exc:
-        print(f'ardrone_driver: cannot start: {exc}', flush=True)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+def main(args=None, stop=None) -> int:
+    """Run the node until Ctrl-C or SIGTERM (stop, when the entry point took them before the imports)."""
+    return run_node('ardrone_driver', ArdroneDriver, (ParameterError, ParameterException, OSError), args, stop)

@@ -3,19 +3,17 @@ its cameras rendering the pad, and the ground truth on sim/ground_truth (for sco
 owns the run's time: /clock, advancing at real_time_factor, which every other node follows (use_sim_time)."""
 from __future__ import annotations
 
-import signal
 import time
 from pathlib import Path
 
-import rclpy
 from ament_index_python.packages import get_package_share_directory
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
+
+from landing_common.node_process import run_node
 
 from .build import emulator_from_scenario, truth_message
 from .scenario import ScenarioError
@@ -87,28 +85,6 @@ class SimNode(Node):
         return super().destroy_node()
 
 
-def main(args=None) -> int:
-    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
-    # first, under threads and callbacks still publishing: 'publisher's context is invalid'). Both are set here,
-    # as rclpy's would be: a process started in the background of a script inherits SIGINT ignored.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
-    try:
-        node = SimNode()
-    except (ValueError, OSError) as exc:
-        print(f'ardrone_sim: cannot start: {exc}', flush=True)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+def main(args=None, stop=None) -> int:
+    """Run the node until Ctrl-C or SIGTERM (stop, when the entry point took them before the imports)."""
+    return run_node('ardrone_sim', SimNode, (ValueError, OSError), args, stop)

@@ -3,22 +3,20 @@ latched, the cameras' mountings on /tf_static and the pad on aruco_pose/pad_mark
 from __future__ import annotations
 
 import os
-import signal
 
 import cv2
 import numpy as np
-import rclpy
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import CameraInfo, Image, Imu
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
+
+from landing_common.node_process import run_node
 
 from .display import mount_transforms, pad_markers
 from .frames import quaternion_xyzw
@@ -127,28 +125,6 @@ class ArucoPoseNode(Node):
         self.debug_pub.publish(out)
 
 
-def main(args=None) -> int:
-    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
-    # first, under threads and callbacks still publishing: 'publisher's context is invalid'). Both are set here,
-    # as rclpy's would be: a process started in the background of a script inherits SIGINT ignored.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
-    try:
-        node = ArucoPoseNode()
-    except (ParameterError, ParameterException) as exc:
-        print(f'aruco_pose: cannot start: {exc}', flush=True)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+def main(args=None, stop=None) -> int:
+    """Run the node until Ctrl-C or SIGTERM (stop, when the entry point took them before the imports)."""
+    return run_node('aruco_pose', ArucoPoseNode, (ParameterError, ParameterException), args, stop)

@@ -4,22 +4,20 @@ the logic is phases.py's."""
 from __future__ import annotations
 
 import math
-import signal
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import LivelinessPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import BatteryState, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
+
+from landing_common.node_process import run_node
 
 from .readings import altitude_of, estimate_from_odometry, flow_of, heading_of
 from .parameters import controller_config, parameter_specs
@@ -135,28 +133,6 @@ class LandingControllerNode(Node):
         self.phase_pub.publish(String(data=decision.phase))
 
 
-def main(args=None) -> int:
-    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
-    # first, under threads and callbacks still publishing: 'publisher's context is invalid'). Both are set here,
-    # as rclpy's would be: a process started in the background of a script inherits SIGINT ignored.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
-    try:
-        node = LandingControllerNode()
-    except ParameterException as exc:
-        print(f'landing_controller: cannot start: {exc}', flush=True)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+def main(args=None, stop=None) -> int:
+    """Run the node until Ctrl-C or SIGTERM (stop, when the entry point took them before the imports)."""
+    return run_node('landing_controller', LandingControllerNode, (ParameterException,), args, stop)

@@ -7,23 +7,21 @@ message is checked first; what fails is counted and warned about (at most once a
 """
 from __future__ import annotations
 
-import signal
 import time
 
-import rclpy
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
+
+from landing_common.node_process import run_node
 
 from .display import PATH_EVERY, FlownPath, odometry_transform
 from .inputs import FilterInputs, filter_config, odometry_message, parameter_specs
@@ -143,29 +141,7 @@ class LandingEkfNode(Node):
             self.path_pub.publish(self.path.message())
 
 
-def main(args=None) -> int:
-    # Ctrl-C and SIGTERM stop this node before ROS shuts down (rclpy's own handler would shut the context down
-    # first, under threads and callbacks still publishing: 'publisher's context is invalid'). Both are set here,
-    # as rclpy's would be: a process started in the background of a script inherits SIGINT ignored.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
-    try:
-        node = LandingEkfNode()
-    except ParameterException as exc:
-        print(f'landing_ekf: cannot start: {exc}', flush=True)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)  # a Ctrl-C is taken within 0.1 s
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.get_logger().info(f'counters at stop: {node.all_counters()}')
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+def main(args=None, stop=None) -> int:
+    """Run the node until Ctrl-C or SIGTERM (stop, when the entry point took them before the imports)."""
+    return run_node('landing_ekf', LandingEkfNode, (ParameterException,), args, stop,
+                    at_stop=lambda node: node.get_logger().info(f'counters at stop: {node.all_counters()}'))

@@ -1,0 +1,42 @@
+"""A node as its own process: rclpy started without its signal handlers (they would shut the context down under
+callbacks still publishing: "publisher's context is invalid"), the node spun until a stop is asked for, then
+destroyed before ROS shuts down. Exit 0 when stopped, 2 when the node refused to start."""
+from __future__ import annotations
+
+import threading
+from typing import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from .signals import stop_on_signals
+
+
+def run_node(name: str, make_node: Callable[[], Node], refusals: tuple[type[Exception], ...], args=None,
+             stop: threading.Event | None = None, at_stop: Callable[[Node], None] | None = None) -> int:
+    """Run make_node() until stop is set (SIGINT or SIGTERM, taken within 0.1 s); a refusal (a bad parameter, a
+    port in use) is printed with the node's name."""
+    stop = stop or stop_on_signals()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = make_node()
+    except refusals as exc:
+        print(f'{name}: cannot start: {exc}', flush=True)
+        rclpy.try_shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+    except ExternalShutdownException:
+        pass
+    finally:
+        if at_stop is not None:
+            at_stop(node)
+        executor.remove_node(node)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

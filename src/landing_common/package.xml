@@ -1,0 +1,14 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>landing_common</name>
+  <version>0.1.0</version>
+  <description>What every node of the graph runs the same way: its process, stopped by Ctrl-C or SIGTERM at any moment without a traceback.</description>
+  <maintainer email="dev@example.com">landing team</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>rclpy</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

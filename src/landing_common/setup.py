@@ -1,0 +1,20 @@
+from setuptools import find_packages, setup
+
+package_name = 'landing_common'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='landing team',
+    maintainer_email='dev@example.com',
+    description='What every node of the graph runs the same way: its process, started and stopped.',
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+)
