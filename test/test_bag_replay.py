@@ -9,9 +9,12 @@ import subprocess
 import time
 
 import pytest
+import yaml
 from conftest import WORKSPACE, installed
 from test_landing_e2e import _alive, _children
 from geometry_msgs.msg import TwistStamped
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from landing_bag.bagfile import TYPESTORE, Bag, BagWriter
 from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
@@ -51,6 +54,7 @@ def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(
         assert RECORDED_TOPICS <= set(bag.topics)
         assert bag.topics['/ardrone/image_raw'] == 'sensor_msgs/msg/Image'
     _check_what_a_viewer_needs(folder / 'bag')
+    _check_with_an_independent_reader(folder / 'bag')
     assert any(p.suffix == '.mcap' for p in (folder / 'bag').iterdir())
     done = _run([installed('landing_bringup', 'evaluate'), str(folder / 'bag')], tmp_path)
     assert done.returncode == 0, done.stderr
@@ -62,6 +66,29 @@ def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(
     assert offline['detections'] >= 20 and offline['vision_error_m']['horizontal']['median'] < 0.03
     assert 75 <= offline['latency_ms']['vision']['median'] < 400  # the drone's 75-200 ms video latency and more
     assert (next(tmp_path.glob('evaluate-*')) / 'xyz.png').exists()
+
+
+def _check_with_an_independent_reader(path):
+    """The mcap library (not rosbags, which wrote it) reads the bag as metadata.yaml describes it: the file Jazzy's
+    recorder would name, each topic's type and message count, the publishers' QoS on each channel (latched ones
+    latched), the logs too, and messages that decode."""
+    info = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['ros_distro'] == 'jazzy' and info['relative_file_paths'] == ['bag_0.mcap']
+    listed = {t['topic_metadata']['name']: t for t in info['topics_with_message_count']}
+    with open(path / 'bag_0.mcap', 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        channels = {c.topic: c for c in summary.channels.values()}
+        assert set(channels) == set(listed) and {'/rosout', '/tf_static'} <= set(channels)
+        for topic, channel in channels.items():
+            assert summary.schemas[channel.schema_id].name == listed[topic]['topic_metadata']['type']
+            assert summary.statistics.channel_message_counts.get(channel.id, 0) == listed[topic]['message_count']
+            qos = yaml.safe_load(channel.metadata['offered_qos_profiles'])
+            assert qos and qos == listed[topic]['topic_metadata']['offered_qos_profiles']
+        assert {q['durability'] for q in yaml.safe_load(channels['/tf_static'].metadata['offered_qos_profiles'])} \
+            == {'transient_local'}
+        decoded = next(m.decoded_message for m in reader.iter_decoded_messages(topics=['/tf_static']))
+    assert {t.child_frame_id for t in decoded.transforms} == {'ardrone_front_optical', 'ardrone_bottom_optical'}
 
 
 def _check_what_a_viewer_needs(path):
@@ -213,8 +240,8 @@ def _broken(tmp_path, how):
     elif how == 'corrupt metadata.yaml':
         (path / 'metadata.yaml').write_text('rosbag2_bagfile_information:\n  version: [9\n')
     elif how == 'truncated mcap':
-        data = (path / 'bag.mcap').read_bytes()
-        (path / 'bag.mcap').write_bytes(data[:len(data) * 2 // 3])
+        data = (path / 'bag_0.mcap').read_bytes()
+        (path / 'bag_0.mcap').write_bytes(data[:len(data) * 2 // 3])
     elif how == 'unknown type':
         shutil.rmtree(path)
         with Writer(path, version=9) as raw:

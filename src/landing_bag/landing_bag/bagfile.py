@@ -10,6 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Iterator
 
+import yaml
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
 from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_typestore
@@ -57,6 +59,8 @@ class Bag:
         self.start, self.end = self._reader.start_time, self._reader.end_time
         self.counts = {qualified(c.topic): c.msgcount for c in self._reader.connections
                        if qualified(c.topic) in wanted}
+        self.qos = {qualified(c.topic): list(getattr(c.ext, 'offered_qos_profiles', []))
+                    for c in self._reader.connections if qualified(c.topic) in wanted}
 
     def _open(self) -> Reader:
         if not self.path.is_dir():
@@ -106,8 +110,19 @@ def decode(message: BagMessage):
         raise BagError(f'a {message.msgtype} message on {message.topic} does not parse: {exc}') from exc
 
 
+def offered_qos(profiles) -> list[Qos]:
+    """The publishers' QoS profiles (rclpy's, of each endpoint) as rosbag2 stores them per topic."""
+    def span(duration) -> QosTime:
+        return QosTime(*divmod(duration.nanoseconds, 1_000_000_000))
+    return [Qos(QosHistory[p.history.name], p.depth, QosReliability[p.reliability.name],
+                QosDurability[p.durability.name], span(p.deadline), span(p.lifespan), QosLiveliness[p.liveliness.name],
+                span(p.liveliness_lease_duration), p.avoid_ros_namespace_conventions) for p in profiles]
+
+
 class BagWriter:
-    """A new bag being written (mcap by default, or sqlite3): connections are added as topics first appear."""
+    """A new bag being written (mcap by default, or sqlite3): a topic is added when the recorder subscribes to it
+    (with its publishers' QoS; listed even if no message comes) or when its first message is written. Closed, it is
+    named and described as Jazzy's recorder names it: <bag>_0.mcap, ros_distro jazzy."""
 
     def __init__(self, path: str | Path, storage: str = 'mcap'):
         if storage not in STORAGES:
@@ -123,19 +138,46 @@ class BagWriter:
         self.counts: dict[str, int] = {}
         self.refused: dict[str, str] = {}  # topic -> why it is not recorded
 
+    def add_topic(self, topic: str, msgtype: str, qos: list[Qos] | tuple = ()) -> bool:
+        """List topic with its type and offered QoS; False (and the topic in refused) for a type Jazzy does not
+        know."""
+        topic = qualified(topic)
+        if topic in self._connections:
+            return True
+        if msgtype not in TYPESTORE.fielddefs:
+            self.refused[topic] = f'unknown type {msgtype}'
+            return False
+        self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE,
+                                                               offered_qos_profiles=list(qos))
+        self.counts[topic] = 0
+        return True
+
     def write(self, topic: str, msgtype: str, data: bytes, timestamp: int) -> bool:
         """Append one serialised message; False (and the topic in refused) for a type Jazzy does not know."""
         topic = qualified(topic)
-        connection = self._connections.get(topic)
-        if connection is None:
-            if msgtype not in TYPESTORE.fielddefs:
-                self.refused[topic] = f'unknown type {msgtype}'
-                return False
-            connection = self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
-            self.counts[topic] = 0
-        self._writer.write(connection, timestamp, data)
+        if topic not in self._connections and not self.add_topic(topic, msgtype):
+            return False
+        self._writer.write(self._connections[topic], timestamp, data)
         self.counts[topic] += 1
         return True
 
     def close(self) -> None:
         self._writer.close()
+        self._name_as_rosbag2()
+
+    def _name_as_rosbag2(self) -> None:
+        """rosbags names the storage file <bag>.mcap and the distribution 'rosbags'; Jazzy's recorder writes
+        <bag>_0.mcap (the first split) and 'jazzy'."""
+        meta_path = self.path / 'metadata.yaml'
+        meta = yaml.safe_load(meta_path.read_text())
+        info = meta['rosbag2_bagfile_information']
+        renamed = {}
+        for name in info['relative_file_paths']:
+            stem, _, suffix = name.partition('.')
+            renamed[name] = f'{stem}_0.{suffix}'
+            (self.path / name).rename(self.path / renamed[name])
+        info['relative_file_paths'] = [renamed[n] for n in info['relative_file_paths']]
+        for entry in info['files']:
+            entry['path'] = renamed[entry['path']]
+        info['ros_distro'] = 'jazzy'
+        meta_path.write_text(yaml.safe_dump(meta, sort_keys=False))

@@ -14,7 +14,7 @@ import time
 import rclpy
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, QoSReliabilityPolicy
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from .bagfile import Bag, BagError
@@ -24,11 +24,19 @@ from .messages import message_class
 CLOCK_PERIOD = 0.01  # s of wall time between /clock messages while waiting for the next message
 
 
+def _played_qos(recorded: list) -> QoSProfile:
+    """Reliable, which best-effort readers match too, and latched when every recorded publisher was (/tf_static:
+    a reader that joins late still gets it), as ros2 bag play adapts the recorded QoS."""
+    latched = bool(recorded) and all(q.durability.name == 'TRANSIENT_LOCAL' for q in recorded)
+    return QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
+                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL if latched else QoSDurabilityPolicy.VOLATILE)
+
+
 class Player(Node):
     def __init__(self, bag: Bag, publish_clock: bool):
         super().__init__('bag_player')
-        qos = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE)  # matches best-effort readers too
-        self.pubs = {t: self.create_publisher(message_class(m), t, qos) for t, m in bag.topics.items()}
+        self.pubs = {t: self.create_publisher(message_class(m), t, _played_qos(bag.qos.get(t, [])))
+                     for t, m in bag.topics.items()}
         self.clock = self.create_publisher(Clock, '/clock', 10) if publish_clock else None
         self.published = 0
 

@@ -21,10 +21,9 @@ from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from .bagfile import STORAGES, BagError, BagWriter, qualified
+from .bagfile import STORAGES, BagError, BagWriter, offered_qos, qualified
 from .messages import message_class
 
-NEVER = ('/rosout', '/parameter_events')  # in every graph; the run folder keeps the logs
 
 
 class Recorder(Node):
@@ -61,13 +60,14 @@ class Recorder(Node):
                              QoSDurabilityPolicy.VOLATILE,
                              reliability=QoSReliabilityPolicy.BEST_EFFORT if best_effort else
                              QoSReliabilityPolicy.RELIABLE)
+            self.writer.add_topic(topic, msgtype, offered_qos(p.qos_profile for p in publishers))
             self.subscriptions_by_topic[topic] = self.create_subscription(
                 cls, topic, lambda data, t=topic, m=msgtype: self.record(t, m, data), qos,
                 raw=True)
             self.get_logger().info(f'recording {topic} ({msgtype})')
 
     def _qualifies(self, topic: str) -> bool:
-        if topic in NEVER or any(e.search(topic) for e in self.exclude):
+        if any(e.search(topic) for e in self.exclude):
             return False
         return self.wanted is None or topic in self.wanted
 

@@ -5,11 +5,13 @@ import shutil
 
 import pytest
 from bags import T0, write_flight
+from rclpy.duration import Duration
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Writer
 from sensor_msgs.msg import Imu
 
-from landing_bag.bagfile import TYPESTORE, Bag, BagError, BagWriter, decode
+from landing_bag.bagfile import TYPESTORE, Bag, BagError, BagWriter, decode, offered_qos
 
 
 def _digest(folder):
@@ -19,8 +21,9 @@ def _digest(folder):
 @pytest.mark.parametrize('storage, suffix', [('mcap', '.mcap'), ('sqlite3', '.db3')])
 def test_both_storages_round_trip_rclpy_messages(tmp_path, storage, suffix):
     path = write_flight(tmp_path / 'bag', storage)
-    assert any(p.suffix == suffix for p in path.iterdir())
-    assert 'version: 9' in (path / 'metadata.yaml').read_text()
+    assert (path / f'bag_0{suffix}').is_file()  # Jazzy's recorder's name: the bag's, then the split's number
+    metadata = (path / 'metadata.yaml').read_text()
+    assert 'version: 9' in metadata and 'ros_distro: jazzy' in metadata and f'bag_0{suffix}' in metadata
     with Bag(path) as bag:
         assert bag.topics['/ardrone/imu'] == 'sensor_msgs/msg/Imu' and bag.counts['/ardrone/imu'] == 400
         assert bag.start == T0 and bag.duration == pytest.approx(3.99, abs=0.02)
@@ -46,10 +49,10 @@ def _broken(tmp_path, how):
     elif how == 'bad metadata':
         (path / 'metadata.yaml').write_text('rosbag2_bagfile_information: [\n')
     elif how == 'no storage file':
-        (path / 'bag.mcap').unlink()
+        (path / 'bag_0.mcap').unlink()
     elif how == 'truncated mcap':
-        data = (path / 'bag.mcap').read_bytes()
-        (path / 'bag.mcap').write_bytes(data[:len(data) // 2])
+        data = (path / 'bag_0.mcap').read_bytes()
+        (path / 'bag_0.mcap').write_bytes(data[:len(data) // 2])
     elif how == 'not a folder':
         shutil.rmtree(path)
         path.write_text('hello')
@@ -93,3 +96,17 @@ def test_the_writer_refuses_unknown_types_and_existing_bags(tmp_path):
         BagWriter(tmp_path / 'bag')
     with pytest.raises(BagError, match="storage 'zip'"):
         BagWriter(tmp_path / 'other', 'zip')
+
+
+def test_a_topic_is_listed_with_its_publishers_qos_even_without_a_message(tmp_path):
+    latched = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
+                         durability=QoSDurabilityPolicy.TRANSIENT_LOCAL, lifespan=Duration(seconds=2.5))
+    writer = BagWriter(tmp_path / 'bag')
+    assert writer.add_topic('tf_static', 'tf2_msgs/msg/TFMessage', offered_qos([latched]))
+    assert not writer.add_topic('/odd', 'no_msgs/msg/Odd') and writer.refused['/odd'] == 'unknown type no_msgs/msg/Odd'
+    writer.close()
+    with Bag(tmp_path / 'bag') as bag:
+        assert bag.topics == {'/tf_static': 'tf2_msgs/msg/TFMessage'} and bag.counts['/tf_static'] == 0
+        (qos,) = bag.qos['/tf_static']
+    assert (qos.reliability.name, qos.durability.name, qos.depth) == ('RELIABLE', 'TRANSIENT_LOCAL', 1)
+    assert (qos.lifespan.sec, qos.lifespan.nsec) == (2, 500_000_000)
