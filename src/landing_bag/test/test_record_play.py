@@ -84,7 +84,8 @@ def test_the_recorder_writes_what_the_graph_publishes_and_closes_on_ctrl_c(tmp_p
     assert child.returncode == 0, log
     assert 'closed' in log
     with Bag(out) as bag:
-        assert set(bag.topics) == {'/ardrone/imu', '/landing/phase'}
+        # Everything but the excluded topic, the graph's logs and parameter events included (as ros2 bag --all).
+        assert set(bag.topics) == {'/ardrone/imu', '/landing/phase', '/rosout', '/parameter_events'}
         messages = list(bag.messages())
     stamps = [decode(m).header.stamp.sec for m in messages if m.topic == '/ardrone/imu']
     assert len(stamps) >= 45 and stamps == sorted(stamps)
