@@ -22,19 +22,25 @@ from .processes import ProcessGroup, executable
 INPUTS = ('/ardrone/image_raw', '/ardrone/camera_info', '/ardrone/imu', '/ardrone/velocity', '/ardrone/sonar',
           '/sim/ground_truth')
 SIM_TIME = ['-p', 'use_sim_time:=true']
+# What the replay's bag keeps: the two nodes' estimates and what draws them, and the truth the player sends. Not the
+# played inputs (the source bag has them) nor /clock: at 4x they were some 700 messages a second more for a recorder
+# sharing two cores with the nodes it judges.
+ESTIMATES = ('/aruco_pose/pose', '/aruco_pose/pose_with_covariance', '/aruco_pose/pad_markers', '/landing/odom',
+             '/landing/path', '/tf', '/tf_static', '/sim/ground_truth')
 
 
 def commands(args, params: str, pad: str, topics: list[str], run_dir: Path) -> dict[str, list[str]]:
-    """The processes of a replay: the recorder first (it must see the first estimates), the two nodes, the player."""
+    """The processes of a replay: the recorder first (it must see the first estimates), the two nodes, the player
+    (which waits until each topic it plays has a reader: the truth the recorder, the inputs the nodes)."""
     return {
         'record': [executable('landing_bag', 'record'), str(run_dir / 'bag'), '--storage', args.storage,
-                   '--exclude', 'image_raw$', 'debug_image', '--ros-args', *SIM_TIME],
+                   '--topics', *ESTIMATES, '--ros-args', *SIM_TIME],
         'aruco_pose': [executable('aruco_pose', 'aruco_pose_node'), '--ros-args', '--params-file', params,
                        '-p', f'pad_file:={pad}', *SIM_TIME],
         'landing_ekf': [executable('landing_ekf', 'landing_ekf_node'), '--ros-args', '--params-file', params,
                         *SIM_TIME],
         'play': [executable('landing_bag', 'play'), str(args.replay), '--rate', str(args.rate), '--start',
-                 str(args.start), '--wait', '20', '--wait-for-reader', 'bag_recorder', '--topics', *topics],
+                 str(args.start), '--wait', '20', '--topics', *topics],
     }
 
 
