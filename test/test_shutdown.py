@@ -1,7 +1,8 @@
 """Stopping a node of a running graph, by Ctrl-C (SIGINT) or SIGTERM, at any moment from its start-up to its busiest:
 it exits 0 and logs no traceback and no error line, while the rest of the graph keeps sending it messages. Each node
-is stopped several times, at spread moments, and started again each time."""
+is stopped several times, at spread moments, and started again each time; and the orchestrator, which exits 130."""
 import itertools
+import os
 import signal
 import subprocess
 import time
@@ -107,4 +108,28 @@ def test_every_node_stops_cleanly_on_sigint_and_sigterm_at_any_moment(graph):
             log = logs / f'{label}-{k}.log'
             child, started = _start(commands[label], env, log), time.monotonic()
         running[label] = child
+    assert not failures, '\n\n'.join(failures)
+
+
+def test_land_stops_with_130_and_no_traceback_at_any_moment(tmp_path, domain_id):
+    """The orchestrator by either signal: while it imports, claims its domain, starts the graph, and in flight.
+    It stops its nodes, and neither it nor they log a traceback or an error."""
+    env = dict(os.environ)
+    failures = []
+    signals = itertools.cycle((signal.SIGINT, signal.SIGTERM))
+    for k, moment in enumerate((0.0, 0.5, 1.5, 3.0, 6.0)):
+        runs, log = tmp_path / f'runs-{k}', tmp_path / f'land-{k}.log'
+        child = _start([installed('landing_bringup', 'land'), '--no-plots', '--quiet', '--runs-dir', str(runs),
+                        '--domain-id', str(domain_id), '--scenario', str(WORKSPACE / 'config' / 'sim' / 'calm.yaml')],
+                       env, log)
+        time.sleep(moment)
+        sig = next(signals)
+        child.send_signal(sig)
+        code = child.wait(timeout=90)
+        logs = [log, *runs.glob('*/*.log')]
+        bad = [f'{p.name}: {line}' for p in logs for line in p.read_text(errors='replace').splitlines()
+               if 'Traceback' in line or '[ERROR]' in line]
+        if code != 130 or bad:
+            failures.append(f'land {sig.name} {moment} s after its first line: exit {code}, {bad[:3]}\n'
+                            f'{log.read_text(errors="replace")[-1500:]}')
     assert not failures, '\n\n'.join(failures)

@@ -20,7 +20,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'land = landing_bringup.land:main',
+            'land = landing_bringup.entry:land',
             'evaluate = landing_bringup.evaluate:main',
             'pose_demo = landing_bringup.pose_demo:main',
         ],

@@ -19,6 +19,7 @@ import math
 import os
 import signal
 import sys
+import threading
 import time
 import traceback
 from datetime import datetime
@@ -29,7 +30,9 @@ from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import PoseStamped, Twist
 from landing_bag.evaluation import odometry_row
 from nav_msgs.msg import Odometry
+from landing_common.signals import stop_on_signals
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time
 from std_msgs.msg import Empty, String
 from std_srvs.srv import Trigger
@@ -183,15 +186,17 @@ class Monitor:
             rclpy.spin_once(self.node, timeout_sec=max(0.0, end - time.monotonic()))
 
 
-def main(argv=None) -> int:
+def main(argv=None, stop: threading.Event | None = None) -> int:
+    """land: Ctrl-C or SIGTERM (stop, taken by the entry point before the imports) end any mode with 130."""
+    stop = stop or stop_on_signals()
     args = parse_args(argv)
     mode = 'offline' if args.offline else 'replay' if args.replay else 'lockstep' if args.lockstep else 'land'
     run_dir = Path(args.runs_dir) / datetime.now().strftime(f'{mode}-%Y%m%d-%H%M%S-%f')
     real = args.drone_ip is not None
     if args.replay:
-        return _replay(args, run_dir)
+        return _replay(args, run_dir, stop)
     if args.lockstep:
-        return _lockstep(args, run_dir)
+        return _lockstep(args, run_dir, stop)
     try:
         params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
         argv_of = _commands(args, params, real)
@@ -201,6 +206,8 @@ def main(argv=None) -> int:
     claim = _claim_domain(args)
     if claim is None:
         return 2
+    if stop.is_set():
+        return _interrupted_before_start()
     env = graph_environment(claim.domain_id, localhost=not real)
     join_graph(env)
     children = ProcessGroup(run_dir)
@@ -209,15 +216,12 @@ def main(argv=None) -> int:
                                   args.storage, '--exclude', *RECORD_EXCLUDE, *_sim_time(args, [])], env)
     for label, command in argv_of.items():
         children.start(label, command, env)
-    rclpy.init()
-    interrupted = []
-    signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
-    signal.signal(signal.SIGTERM, lambda *_: interrupted.append(True))  # stop the graph, as for Ctrl-C
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     monitor = Monitor(args.real_time_factor)
     try:
-        code, outcome = _fly(args, monitor, children, interrupted, real)
+        code, outcome = _fly(args, monitor, children, stop, real)
     finally:
-        if real and monitor.phase not in ('landed', None) and (interrupted or monitor.phase != 'landed'):
+        if real and monitor.phase not in ('landed', None) and (stop.is_set() or monitor.phase != 'landed'):
             for _ in range(5):  # a real drone in the air: ask it to land before anything stops
                 monitor.land_pub.publish(Empty())
                 monitor.spin(0.1)
@@ -228,13 +232,18 @@ def main(argv=None) -> int:
     return code
 
 
+def _interrupted_before_start() -> int:
+    print('\ninterrupted before the graph started', flush=True)
+    return 130
+
+
 def _print_outcome(outcome: str, summary: dict, run_dir: Path) -> None:
     error = summary['landing_error_m']
     print(f"\n{outcome}" + ('' if error is None else f": {100 * error:.1f} cm from the pad centre in "
                                                       f"{summary['time_s']} s") + f"\nrun folder: {run_dir}")
 
 
-def _lockstep(args, run_dir: Path) -> int:
+def _lockstep(args, run_dir: Path, stop: threading.Event) -> int:
     from .lockstep import Lockstep
     scenario = args.scenario or str(_share('ardrone_sim', 'sim', 'indoor.yaml'))
     params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
@@ -246,6 +255,8 @@ def _lockstep(args, run_dir: Path) -> int:
     started = time.perf_counter()
     progress = None if args.quiet else lambda t, phase, where: print(f'{t:5.1f} s {phase:10}{where}', flush=True)
     try:
+        # One process computing: a signal interrupts the computation, at a step of the cores, not a callback.
+        _interrupt_on_signals(stop)
         result = run.run(args.timeout, progress)
     except KeyboardInterrupt:
         result = run.result('interrupted', 130)
@@ -260,7 +271,15 @@ def _lockstep(args, run_dir: Path) -> int:
     return result.code
 
 
-def _replay(args, run_dir: Path) -> int:
+def _interrupt_on_signals(stop: threading.Event) -> None:
+    """From now on SIGINT and SIGTERM raise KeyboardInterrupt; at once if one came already."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    if stop.is_set():
+        raise KeyboardInterrupt
+
+
+def _replay(args, run_dir: Path, stop: threading.Event) -> int:
     try:
         params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
         pad = args.pad_file or str(_share('ardrone_sim', 'pads', 'paper_130mm.yaml'))
@@ -268,14 +287,17 @@ def _replay(args, run_dir: Path) -> int:
         print(f'land: {exc}', file=sys.stderr)
         return 2
     if args.offline:
-        return replay.run_offline(args, params, pad, run_dir)
+        try:
+            _interrupt_on_signals(stop)
+            return replay.run_offline(args, params, pad, run_dir)
+        except KeyboardInterrupt:
+            return _interrupted_before_start()
     claim = _claim_domain(args)
     if claim is None:
         return 2
-    interrupted = []
-    signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
-    signal.signal(signal.SIGTERM, lambda *_: interrupted.append(True))
-    return replay.run(args, params, pad, run_dir, graph_environment(claim.domain_id), interrupted)
+    if stop.is_set():
+        return _interrupted_before_start()
+    return replay.run(args, params, pad, run_dir, graph_environment(claim.domain_id), stop)
 
 
 def _environment_domain() -> int | None:
@@ -334,12 +356,13 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
     return commands
 
 
-def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: list, real: bool) -> tuple[int, str]:
+def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: threading.Event,
+         real: bool) -> tuple[int, str]:
     deadline = time.monotonic() + 40.0
     while not (monitor.start_client.service_is_ready() and monitor.state not in (None, 'disconnected', 'bootstrap')):
         if children.dead():
             return 3, _died(children)
-        if interrupted:
+        if interrupted.is_set():
             return 130, 'interrupted'
         if time.monotonic() > deadline:
             return 2, f'the graph did not come up in 40 s (drone state: {monitor.state})'
@@ -356,7 +379,7 @@ def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: list, real
         monitor.spin(0.05)
         if children.dead():
             return 3, _died(children)
-        if interrupted:
+        if interrupted.is_set():
             return 130, 'interrupted'
         if monitor.phase == 'landed':
             monitor.wait_for_truth(after=monitor.series['phase'][-1][0])

@@ -8,6 +8,7 @@ Exit codes: 0 played and evaluated, 2 the bag or the arguments are unusable, 3 a
 from __future__ import annotations
 
 import json
+import threading
 import time
 from pathlib import Path
 
@@ -44,7 +45,7 @@ def commands(args, params: str, pad: str, topics: list[str], run_dir: Path) -> d
     }
 
 
-def run(args, params: str, pad: str, run_dir: Path, env: dict, interrupted: list) -> int:
+def run(args, params: str, pad: str, run_dir: Path, env: dict, interrupted: threading.Event) -> int:
     try:
         with Bag(args.replay) as source:
             topics = [qualified(t) for t in args.topics] if args.topics else [t for t in INPUTS if t in source.topics]
@@ -119,7 +120,7 @@ def _frames(args, source: Bag) -> int:
         return sum(1 for _ in images.messages(args.start))
 
 
-def _wait(children: ProcessGroup, interrupted: list, quiet: bool) -> tuple[int, str]:
+def _wait(children: ProcessGroup, interrupted: threading.Event, quiet: bool) -> tuple[int, str]:
     while True:
         time.sleep(0.1)
         dead = children.dead()
@@ -130,7 +131,7 @@ def _wait(children: ProcessGroup, interrupted: list, quiet: bool) -> tuple[int, 
         if dead:
             return 3, 'a node died: ' + '; '.join(f'{label} exited with code {c}: {children.log_tail(label, 3)}'
                                                   for label, c in dead.items())
-        if interrupted:
+        if interrupted.is_set():
             return 130, 'interrupted'
 
 

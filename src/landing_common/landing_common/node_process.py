@@ -38,5 +38,6 @@ def run_node(name: str, make_node: Callable[[], Node], refusals: tuple[type[Exce
             at_stop(node)
         executor.remove_node(node)
         node.destroy_node()
+        executor.shutdown(timeout_sec=1.0)  # its guard conditions now, not in a __del__ after ROS is shut down
         rclpy.try_shutdown()
     return 0

@@ -1,0 +1,9 @@
+"""land's entry point: Ctrl-C and SIGTERM are taken from its first line, before the imports (rclpy, OpenCV, the
+cores: a second or more), so that an early one ends it quietly with 130 too."""
+from landing_common.signals import stop_on_signals
+
+
+def land() -> int:
+    stop = stop_on_signals()
+    from .land import main
+    return main(stop=stop)
