@@ -207,7 +207,7 @@ def main(argv=None, stop: threading.Event | None = None) -> int:
     if claim is None:
         return 2
     if stop.is_set():
-        return _interrupted_before_start()
+        return _interrupted_early()
     env = graph_environment(claim.domain_id, localhost=not real)
     join_graph(env)
     children = ProcessGroup(run_dir)
@@ -232,8 +232,8 @@ def main(argv=None, stop: threading.Event | None = None) -> int:
     return code
 
 
-def _interrupted_before_start() -> int:
-    print('\ninterrupted before the graph started', flush=True)
+def _interrupted_early() -> int:
+    print('\ninterrupted', flush=True)
     return 130
 
 
@@ -291,12 +291,12 @@ def _replay(args, run_dir: Path, stop: threading.Event) -> int:
             _interrupt_on_signals(stop)
             return replay.run_offline(args, params, pad, run_dir)
         except KeyboardInterrupt:
-            return _interrupted_before_start()
+            return _interrupted_early()
     claim = _claim_domain(args)
     if claim is None:
         return 2
     if stop.is_set():
-        return _interrupted_before_start()
+        return _interrupted_early()
     return replay.run(args, params, pad, run_dir, graph_environment(claim.domain_id), stop)
 
 
