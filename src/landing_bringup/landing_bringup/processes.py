@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import random
 import signal
 import socket
 import subprocess
@@ -43,8 +44,45 @@ def join_graph(env: dict[str, str]) -> None:
     os.environ.pop('ROS_LOCALHOST_ONLY', None)
 
 
+EPHEMERAL_RANGE = Path('/proc/sys/net/ipv4/ip_local_port_range')
+PORT_CEILING = 65000  # below Fast DDS's ports for the highest domain ids (7400 + 250 id + offsets)
+
+
 def free_ports(count: int, host: str = '127.0.0.1') -> list[int]:
-    """Ports that are free on host right now (UDP), for emulated drones and tests."""
+    """Ports free on host right now for both UDP and TCP, for emulated drones and tests, picked above the kernel's
+    ephemeral range: a port the kernel handed out and took back would go to the next process that binds port 0 (a
+    DDS participant starting beside the simulator took one: 'Address already in use')."""
+    low = _above_ephemeral()
+    if low is None:
+        return _kernel_ports(count, host)
+    ports: list[int] = []
+    while len(ports) < count:
+        port = random.randrange(low, PORT_CEILING)
+        if port not in ports and _bindable(port, host):
+            ports.append(port)
+    return ports
+
+
+def _above_ephemeral() -> int | None:
+    """The first port above the ephemeral range, when that leaves room below PORT_CEILING."""
+    try:
+        high = int(EPHEMERAL_RANGE.read_text().split()[1])
+    except (OSError, ValueError, IndexError):
+        return None
+    return high + 1 if PORT_CEILING - high > 1000 else None
+
+
+def _bindable(port: int, host: str) -> bool:
+    for kind in (socket.SOCK_DGRAM, socket.SOCK_STREAM):
+        with socket.socket(socket.AF_INET, kind) as s:
+            try:
+                s.bind((host, port))
+            except OSError:
+                return False
+    return True
+
+
+def _kernel_ports(count: int, host: str) -> list[int]:
     sockets = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(count)]
     for s in sockets:
         s.bind((host, 0))
