@@ -96,14 +96,15 @@ PR_SET_PDEATHSIG = 1
 
 
 def _stop_with_parent() -> None:
-    """In the child before exec: SIGINT when the orchestrator dies, however it dies (Linux prctl), so that no node
+    """In the child before exec: SIGTERM when the orchestrator dies, however it dies (Linux prctl), so that no node
     outlives it and the recorder closes its bag."""
-    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGINT)
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 class ProcessGroup:
-    """Child processes that all stop together: SIGINT first, then SIGKILL after a grace period; SIGINT too when
-    this process dies without stopping them."""
+    """Child processes that all stop together: SIGTERM first (every node takes it as Ctrl-C; one still in the
+    interpreter's start, before its handler, ends silently instead of raising KeyboardInterrupt there), then
+    SIGKILL after a grace period; SIGTERM too when this process dies without stopping them."""
 
     def __init__(self, log_dir: Path):
         self.log_dir = log_dir
@@ -133,7 +134,7 @@ class ProcessGroup:
         for group in (first, [c for label, c in self.children.items() if label in last]):
             for child in group:
                 if child.poll() is None:
-                    os.killpg(child.pid, signal.SIGINT)
+                    os.killpg(child.pid, signal.SIGTERM)
             for child in group:
                 try:
                     child.wait(timeout=grace)
