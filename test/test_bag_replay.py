@@ -70,8 +70,8 @@ def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(
 
 def _check_with_an_independent_reader(path):
     """The mcap library (not rosbags, which wrote it) reads the bag as metadata.yaml describes it: the file Jazzy's
-    recorder would name, each topic's type and message count, the publishers' QoS on each channel (latched ones
-    latched), the logs too, and messages that decode."""
+    recorder would name, each topic's type, type hash and message count, the publishers' QoS on each channel
+    (latched ones latched), the logs too, and messages that decode."""
     info = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert info['ros_distro'] == 'jazzy' and info['relative_file_paths'] == ['bag_0.mcap']
     listed = {t['topic_metadata']['name']: t for t in info['topics_with_message_count']}
@@ -83,6 +83,7 @@ def _check_with_an_independent_reader(path):
         for topic, channel in channels.items():
             assert summary.schemas[channel.schema_id].name == listed[topic]['topic_metadata']['type']
             assert summary.statistics.channel_message_counts.get(channel.id, 0) == listed[topic]['message_count']
+            assert channel.metadata['topic_type_hash'] == listed[topic]['topic_metadata']['type_description_hash']
             qos = yaml.safe_load(channel.metadata['offered_qos_profiles'])
             assert qos and qos == listed[topic]['topic_metadata']['offered_qos_profiles']
         assert {q['durability'] for q in yaml.safe_load(channels['/tf_static'].metadata['offered_qos_profiles'])} \
@@ -118,11 +119,19 @@ def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recor
     done = _run([installed('landing_bringup', 'land'), '--replay', str(folder / 'bag'), '--no-plots'], tmp_path,
                 domain_id)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
-    report = _report(next(tmp_path.glob('replay-*')))
-    recorded_run, replayed = report['recorded'], report['replayed']
+    run = json.loads((next(tmp_path.glob('replay-*')) / 'report.json').read_text())
+    recorded_run, replayed = run['summary']['recorded'], run['summary']['replayed']
     # Live, aruco_pose shares the 2 cores with the simulator and the driver and skips frames when busy; replayed, it
-    # gets more of them. It must lose none of the live detections (within 10 %) and detect no frame twice.
+    # gets more of them. It must lose none of the live detections (within 10 %) and detect no frame twice. (The
+    # player starts once the recorder is matched with the nodes: a replay on a busy machine lost its first eight.)
     assert 0.9 * recorded_run['detections'] <= replayed['detections'] <= replayed['frames']
+    # A frame analysed live and on replay gives the same pose: the same image, the same IMU up to its stamp; within
+    # 2 cm when one of the two had to go on without the IMU at its stamp (beside two CPU burners: 1 frame of 86, 1.6 mm).
+    live = {round(row[0], 3): row[1:] for row in run['series']['vision_recorded']}
+    both = [max(abs(a - b) for a, b in zip(live[round(row[0], 3)], row[1:]))
+            for row in run['series']['vision'] if round(row[0], 3) in live]
+    assert len(both) >= 0.5 * len(live)
+    assert sum(d < 1e-4 for d in both) >= 0.9 * len(both) and max(both) < 0.02
     assert replayed['vision_error_m']['horizontal']['median'] == pytest.approx(
         recorded_run['vision_error_m']['horizontal']['median'], abs=0.01)
     # The median, not the RMSE: a live replay once initialised its filter on a mirrored first fix at 2.7 m (x and y

@@ -7,18 +7,39 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
+from io import BytesIO
 from pathlib import Path
 from typing import Iterable, Iterator
 
 import yaml
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
+from rosbags.rosbag2.storage_mcap import Channel, McapWriter, write_channel, write_string
 from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_typestore
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 METADATA_VERSION = 9  # what rosbag2 on Jazzy writes
+
+
+class _JazzyMcapWriter(McapWriter):
+    """rosbags' mcap storage, each channel described as Jazzy's recorder describes it: the publishers' QoS and the
+    type's hash (RIHS01, the one in metadata.yaml); rosbags writes only the QoS."""
+
+    def add_connection(self, connection, offered_qos_profiles: str) -> None:
+        metadata = BytesIO()
+        for key, value in (('offered_qos_profiles', offered_qos_profiles), ('topic_type_hash', connection.digest)):
+            write_string(metadata, key)
+            write_string(metadata, value)
+        self.channels.append(Channel(connection.id, connection.msgtype, connection.topic,
+                                     connection.ext.serialization_format, metadata.getvalue()))
+        self.channel_stats[connection.id] = 0
+        write_channel(self.chunk.bio, self.channels[-1], self.schemas)
+
+
+class _JazzyWriter(Writer):
+    STORAGE_PLUGINS = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _JazzyMcapWriter}
 
 
 def qualified(topic: str) -> str:
@@ -122,7 +143,8 @@ def offered_qos(profiles) -> list[Qos]:
 class BagWriter:
     """A new bag being written (mcap by default, or sqlite3): a topic is added when the recorder subscribes to it
     (with its publishers' QoS; listed even if no message comes) or when its first message is written. Closed, it is
-    named and described as Jazzy's recorder names it: <bag>_0.mcap, ros_distro jazzy."""
+    named and described as Jazzy's recorder names it: <bag>_0.mcap, ros_distro jazzy, each mcap channel with its
+    type's hash."""
 
     def __init__(self, path: str | Path, storage: str = 'mcap'):
         if storage not in STORAGES:
@@ -130,7 +152,7 @@ class BagWriter:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
-            self._writer = Writer(self.path, version=METADATA_VERSION, storage_plugin=STORAGES[storage])
+            self._writer = _JazzyWriter(self.path, version=METADATA_VERSION, storage_plugin=STORAGES[storage])
             self._writer.open()
         except (WriterError, OSError) as exc:
             raise BagError(f'{self.path}: cannot create: {exc}') from exc

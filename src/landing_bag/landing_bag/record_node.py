@@ -5,6 +5,10 @@ orchestrator's children get SIGINT when it dies). Only a SIGKILL of the recorder
 metadata.yaml.
 
   ros2 run landing_bag record runs/my_flight [--storage sqlite3] [--topics a b ...] [--exclude REGEX ...]
+                                            [--await-publishers a b ...]
+
+With --await-publishers it prints `record: ready` once each of those topics has a publisher matched to its
+subscription: the moment a player may start without the first messages going unrecorded.
 """
 from __future__ import annotations
 
@@ -27,11 +31,13 @@ from .messages import message_class
 
 
 class Recorder(Node):
-    def __init__(self, writer: BagWriter, topics: list[str] | None, exclude: list[str]):
+    def __init__(self, writer: BagWriter, topics: list[str] | None, exclude: list[str],
+                 awaited: list[str] | None = None):
         super().__init__('bag_recorder')
         self.writer = writer
         self.wanted = None if topics is None else {qualified(t) for t in topics}
         self.exclude = [re.compile(e) for e in exclude]
+        self.awaited = [qualified(t) for t in awaited or []]
         self.subscriptions_by_topic: dict = {}
         # Wall time: under use_sim_time a node timer waits for /clock, and the player waits for this recorder.
         self.discovery = self.create_timer(0.2, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -65,6 +71,16 @@ class Recorder(Node):
                 cls, topic, lambda data, t=topic, m=msgtype: self.record(t, m, data), qos,
                 raw=True)
             self.get_logger().info(f'recording {topic} ({msgtype})')
+        self._announce_ready()
+
+    def _announce_ready(self) -> None:
+        """Say once that every awaited topic's publisher is matched: DDS delivers to this recorder from then on."""
+        if not self.awaited:
+            return
+        subscriptions = [self.subscriptions_by_topic.get(t) for t in self.awaited]
+        if all(s is not None and s.get_publisher_count() > 0 for s in subscriptions):
+            print(f'record: ready ({" ".join(self.awaited)})', flush=True)
+            self.awaited = []
 
     def _qualifies(self, topic: str) -> bool:
         if any(e.search(topic) for e in self.exclude):
@@ -82,6 +98,8 @@ def parse_args(argv):
     parser.add_argument('--storage', choices=sorted(STORAGES), default='mcap')
     parser.add_argument('--topics', nargs='+', default=None, help='only these topics (default: all)')
     parser.add_argument('--exclude', nargs='+', default=[], help='regular expressions of topics to leave out')
+    parser.add_argument('--await-publishers', nargs='+', default=[], metavar='TOPIC',
+                        help="print 'record: ready' once each of these topics has a matched publisher")
     return parser.parse_args(argv)
 
 
@@ -123,7 +141,7 @@ def main(argv=None) -> int:
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     for sig in STOP_SIGNALS:
         signal.signal(sig, _interrupt)
-    node = Recorder(writer, args.topics, args.exclude)
+    node = Recorder(writer, args.topics, args.exclude, args.await_publishers)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:

@@ -8,8 +8,10 @@ from pathlib import Path
 
 import pytest
 import rclpy
+import yaml
 from ament_index_python.packages import get_package_prefix
 from bags import T0, write_flight
+from mcap.reader import make_reader
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
@@ -63,13 +65,16 @@ def _wait(predicate, timeout=15.0) -> bool:
 def test_the_recorder_writes_what_the_graph_publishes_and_closes_on_ctrl_c(tmp_path, peer, process_env, storage):
     imu = peer.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data)  # best effort, as the driver's
     phase = peer.create_publisher(String, 'landing/phase', 10)
-    out = tmp_path / 'bag'
-    child = subprocess.Popen([_executable('record'), str(out), '--storage', storage, '--exclude', 'ignored'],
-                             env=process_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    phase_hash = peer.get_publishers_info_by_topic('/landing/phase')[0].topic_type_hash
+    out, log = tmp_path / 'bag', tmp_path / 'record.log'
+    with open(log, 'w') as stdout:
+        child = subprocess.Popen([_executable('record'), str(out), '--storage', storage, '--exclude', 'ignored',
+                                  '--await-publishers', 'ardrone/imu', '/landing/phase'],
+                                 env=process_env, stdout=stdout, stderr=subprocess.STDOUT, text=True)
     ignored = peer.create_publisher(String, 'ignored_topic', 10)
     try:
-        assert _wait(lambda: imu.get_subscription_count() and phase.get_subscription_count()), 'recorder never came'
-        time.sleep(0.3)
+        # Ready means matched: from then on nothing published may go unrecorded, without a sleep to make sure.
+        assert _wait(lambda: 'record: ready (/ardrone/imu /landing/phase)' in log.read_text()), log.read_text()
         for k in range(50):
             msg = Imu()
             msg.header.stamp.sec = k
@@ -78,18 +83,33 @@ def test_the_recorder_writes_what_the_graph_publishes_and_closes_on_ctrl_c(tmp_p
             if k % 10 == 0:
                 phase.publish(String(data=f'phase {k}'))
             time.sleep(0.01)
-        time.sleep(0.5)
     finally:
-        log = _stop(child)
-    assert child.returncode == 0, log
-    assert 'closed' in log
+        _stop(child)
+    assert child.returncode == 0, log.read_text()
+    assert 'closed' in log.read_text()
     with Bag(out) as bag:
         # Everything but the excluded topic, the graph's logs and parameter events included (as ros2 bag --all).
         assert set(bag.topics) == {'/ardrone/imu', '/landing/phase', '/rosout', '/parameter_events'}
         messages = list(bag.messages())
+    if storage == 'mcap':
+        imu_hash = peer.get_publishers_info_by_topic('/ardrone/imu')[0].topic_type_hash
+        _check_type_hashes(out, {'/ardrone/imu': str(imu_hash), '/landing/phase': str(phase_hash)})
     stamps = [decode(m).header.stamp.sec for m in messages if m.topic == '/ardrone/imu']
     assert len(stamps) >= 45 and stamps == sorted(stamps)
     assert [decode(m).data for m in messages if m.topic == '/landing/phase'] == [f'phase {k}' for k in range(0, 50, 10)]
+
+
+def _check_type_hashes(bag: Path, expected: dict[str, str]) -> None:
+    """Each mcap channel carries its type's hash as Jazzy's recorder writes it: the one rmw gives the publisher,
+    and the one in metadata.yaml."""
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    listed = {t['topic_metadata']['name']: t['topic_metadata']['type_description_hash']
+              for t in info['topics_with_message_count']}
+    with open(bag / 'bag_0.mcap', 'rb') as stream:
+        channels = {c.topic: c for c in make_reader(stream).get_summary().channels.values()}
+    for topic, digest in expected.items():
+        assert channels[topic].metadata['topic_type_hash'] == listed[topic] == digest
+    assert all(c.metadata['topic_type_hash'].startswith('RIHS01_') for c in channels.values())
 
 
 def test_the_recorder_refuses_an_existing_folder(tmp_path, process_env):

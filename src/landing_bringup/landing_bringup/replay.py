@@ -28,14 +28,18 @@ SIM_TIME = ['-p', 'use_sim_time:=true']
 # sharing two cores with the nodes it judges.
 ESTIMATES = ('/aruco_pose/pose', '/aruco_pose/pose_with_covariance', '/aruco_pose/pad_markers', '/landing/odom',
              '/landing/path', '/tf', '/tf_static', '/sim/ground_truth')
+# The nodes' outputs the player waits for the recorder to be matched with: discovery on a busy machine once took 3 s,
+# and the first eight detections of a replay went unrecorded.
+JUDGED = ('/aruco_pose/pose', '/landing/odom')
+READY_TIMEOUT = 60.0  # s for the recorder to be matched with the nodes' publishers
 
 
 def commands(args, params: str, pad: str, topics: list[str], run_dir: Path) -> dict[str, list[str]]:
-    """The processes of a replay: the recorder first (it must see the first estimates), the two nodes, the player
-    (which waits until each topic it plays has a reader: the truth the recorder, the inputs the nodes)."""
+    """The processes of a replay: the recorder, the two nodes, and the player, started once the recorder is matched
+    with the nodes' estimates (the player itself waits until each topic it plays has a reader)."""
     return {
         'record': [executable('landing_bag', 'record'), str(run_dir / 'bag'), '--storage', args.storage,
-                   '--topics', *ESTIMATES, '--ros-args', *SIM_TIME],
+                   '--topics', *ESTIMATES, '--await-publishers', *JUDGED, '--ros-args', *SIM_TIME],
         'aruco_pose': [executable('aruco_pose', 'aruco_pose_node'), '--ros-args', '--params-file', params,
                        '-p', f'pad_file:={pad}', *SIM_TIME],
         'landing_ekf': [executable('landing_ekf', 'landing_ekf_node'), '--ros-args', '--params-file', params,
@@ -57,9 +61,14 @@ def run(args, params: str, pad: str, run_dir: Path, env: dict, interrupted: thre
         print(f'land: {exc}')
         return 2
     children = ProcessGroup(run_dir)
-    for label, command in commands(args, params, pad, topics, run_dir).items():
+    processes = commands(args, params, pad, topics, run_dir)
+    player = processes.pop('play')
+    for label, command in processes.items():
         children.start(label, command, env)
-    code, outcome = _wait(children, interrupted, args.quiet)
+    code, outcome = _wait_until_recording(children, interrupted)
+    if code == 0:
+        children.start('play', player, env)
+        code, outcome = _wait(children, interrupted, args.quiet)
     time.sleep(1.0 if code == 0 else 0.0)  # the last estimates reach the recorder
     children.stop()
     summary = {'mode': 'replay', 'bag': str(args.replay), 'outcome': outcome, 'exit_code': code,
@@ -118,6 +127,22 @@ def _frames(args, source: Bag) -> int:
         return source.counts.get(IMAGES, 0)
     with Bag(args.replay, [IMAGES]) as images:
         return sum(1 for _ in images.messages(args.start))
+
+
+def _wait_until_recording(children: ProcessGroup, interrupted: threading.Event) -> tuple[int, str]:
+    """(0, '') once the recorder says it is matched with the nodes' estimates; else why not, with an exit code."""
+    end = time.monotonic() + READY_TIMEOUT
+    while 'record: ready' not in children.log_tail('record', 1000):
+        dead = children.dead()
+        if dead:
+            return 3, 'a node died: ' + '; '.join(f'{label} exited with code {c}: {children.log_tail(label, 3)}'
+                                                  for label, c in dead.items())
+        if interrupted.is_set():
+            return 130, 'interrupted'
+        if time.monotonic() > end:
+            return 3, f'the recorder was not matched with {", ".join(JUDGED)} within {READY_TIMEOUT:.0f} s'
+        time.sleep(0.1)
+    return 0, ''
 
 
 def _wait(children: ProcessGroup, interrupted: threading.Event, quiet: bool) -> tuple[int, str]:
