@@ -15,6 +15,9 @@ case ":${AMENT_PREFIX_PATH:-}:" in
   *) export AMENT_PREFIX_PATH="${AMENT_PREFIX_PATH:+$AMENT_PREFIX_PATH:}$_landing_ws/.venv" ;;
 esac
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
+# The domain `land` runs its graph in, unless the shell has one: every shell that sourced this sees that graph
+# (ros2 topic list, RViz). A second landing at once needs another (ROS_DOMAIN_ID=43 ./run.sh); land refuses a taken one.
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 export FASTRTPS_DEFAULT_PROFILES_FILE="$_landing_ws/config/fastdds.xml"
 export FASTDDS_DEFAULT_PROFILES_FILE="$_landing_ws/config/fastdds.xml"
 eval "$_landing_options"

@@ -5,6 +5,9 @@ from pathlib import Path
 import pytest
 
 WORKSPACE = Path(__file__).resolve().parents[1]
+# Run from a shell that sourced scripts/env.sh (ROS_DOMAIN_ID=42), a land started without --domain-id would join the
+# user's graph there; each test picks its own domain instead, and land without one claims a free one.
+os.environ.pop('ROS_DOMAIN_ID', None)
 
 
 @pytest.fixture

@@ -91,7 +91,9 @@ def trial(spec: dict) -> dict:
             ['--params-file', spec['params']] if spec.get('params') else []) + (
             ['--lockstep'] if spec.get('lockstep') else []) + (
             ['--real-time-factor', str(spec['real_time_factor'])] if spec.get('real_time_factor') else [])
-        env = {k: v for k, v in os.environ.items() if k != 'MALLOC_TRIM_THRESHOLD_'}  # a Dask worker's (campaign.py)
+        # Not a Dask worker's MALLOC_TRIM_THRESHOLD_ (campaign.py), nor the shell's ROS_DOMAIN_ID: each trial claims
+        # a free domain unless given one.
+        env = {k: v for k, v in os.environ.items() if k not in ('MALLOC_TRIM_THRESHOLD_', 'ROS_DOMAIN_ID')}
         done = subprocess.run(command, capture_output=True, text=True, timeout=spec['timeout'] + 90, env=env)
         run = next(iter(folder.glob('lockstep-*' if spec.get('lockstep') else 'land-*')), None)
         summary = json.loads((run / 'report.json').read_text())['summary'] if run else {}
