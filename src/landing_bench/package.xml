@@ -12,6 +12,7 @@
   <exec_depend>ardrone_driver</exec_depend>
   <exec_depend>aruco_pose</exec_depend>
   <exec_depend>landing_controller</exec_depend>
+  <exec_depend>landing_ekf</exec_depend>
   <exec_depend>landing_bringup</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>

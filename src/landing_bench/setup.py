@@ -26,6 +26,7 @@ setup(
             'bench_dds = landing_bench.bench_dds:main',
             'bench_driver = landing_bench.bench_driver:main',
             'bench_search_view = landing_bench.bench_search_view:main',
+            'bench_results = landing_bench.results_page:main',
         ],
     },
 )

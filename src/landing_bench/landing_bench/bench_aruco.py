@@ -188,22 +188,24 @@ def _fmt(value, pattern='{:.2f}'):
     return '-' if value is None else pattern.format(value)
 
 
-def print_table(results: dict) -> None:
+def table(data: dict) -> str:
+    """The benchmark's two tables from the JSON it writes: the rendered sequences, then the real photos."""
     header = (f'{"resolution":10} {"method":40} {"detect":>7} {"trans med":>9} {"p95":>6} {"pos med":>8} {"p95":>6} '
               f'{"rot med":>7} {"flips":>6} {"ms/frame":>8} {"fps":>7} {"tracked":>8} {"fps":>6}')
-    print(header)
-    print('-' * len(header))
-    for resolution, methods in results.items():
-        for key, r in methods.items():
+    lines = [header, '-' * len(header)]
+    paper_hz = data['paper_hz']
+    for resolution, methods in data['results'].items():
+        for r in methods.values():
             fps = 1000.0 / r['ms_per_frame'] if r['ms_per_frame'] else float('inf')
-            print(f'{resolution:10} {r["name"]:40} {100 * r["detection_rate"]:6.1f}% '
-                  f'{_fmt(r["translation_median_pct"]):>8}% {_fmt(r["translation_p95_pct"]):>5}% '
-                  f'{_fmt(r["position_median_pct"]):>7}% {_fmt(r["position_p95_pct"]):>5}% '
-                  f'{_fmt(r["rotation_median_deg"]):>6}° {_fmt(r["flip_rate"], "{:.2%}"):>6} '
-                  f'{r["ms_per_frame"]:8.3f} {fps:7.0f} {_fmt(r["ms_per_tracked_frame"], "{:.3f}"):>8} '
-                  f'{_fmt(r["ms_per_tracked_frame"] and 1000 / r["ms_per_tracked_frame"], "{:.0f}"):>6}')
-        print(f'{resolution:10} {"paper (Fattahi Sani & Karimian 2017)":40} {"":>7} {"":>9} {"":>6} {"":>8} {"":>6} '
-              f'{"":>7} {"":>6} {1000 / PAPER_HZ:8.3f} {PAPER_HZ:7.0f}')
+            lines.append(f'{resolution:10} {r["name"]:40} {100 * r["detection_rate"]:6.1f}% '
+                         f'{_fmt(r["translation_median_pct"]):>8}% {_fmt(r["translation_p95_pct"]):>5}% '
+                         f'{_fmt(r["position_median_pct"]):>7}% {_fmt(r["position_p95_pct"]):>5}% '
+                         f'{_fmt(r["rotation_median_deg"]):>6}° {_fmt(r["flip_rate"], "{:.2%}"):>6} '
+                         f'{r["ms_per_frame"]:8.3f} {fps:7.0f} {_fmt(r["ms_per_tracked_frame"], "{:.3f}"):>8} '
+                         f'{_fmt(r["ms_per_tracked_frame"] and 1000 / r["ms_per_tracked_frame"], "{:.0f}"):>6}')
+        lines.append(f'{resolution:10} {"paper (Fattahi Sani & Karimian 2017)":40} {"":>7} {"":>9} {"":>6} {"":>8} '
+                     f'{"":>6} {"":>7} {"":>6} {1000 / paper_hz:8.3f} {paper_hz:7.0f}')
+    return '\n'.join(lines) + '\n\n' + photo_table(data['photos'])
 
 
 def photo_rows(folder: Path) -> list[dict]:
@@ -229,9 +231,9 @@ def photo_rows(folder: Path) -> list[dict]:
     return rows
 
 
-def print_photos(rows: list[dict]) -> None:
-    print(f'\n{"real photo":32} {"OpenCV":>6} {"ours":>5} {"recall":>7}   corners vs AprilTag: '
-          f'ours median / p95 / max*   OpenCV SUBPIX median / p95 / max*')
+def photo_table(rows: list[dict]) -> str:
+    lines = [f'{"real photo":32} {"OpenCV":>6} {"ours":>5} {"recall":>7}   corners vs AprilTag: '
+             f'ours median / p95 / max*   OpenCV SUBPIX median / p95 / max*']
     for r in rows:
         line = f'{r["photo"]:32} {r["opencv"]:6d} {r["aruco_pose"]:5d} {100 * r["recall"]:6.1f}%'
         if 'aruco_pose_corners' in r:
@@ -239,9 +241,10 @@ def print_photos(rows: list[dict]) -> None:
             line += (f'   {a["median_px"]:.2f} / {a["p95_px"]:.2f} / {a["max_clear_px"]:.2f} px '
                      f'({a["matched"]}/{a["references"]})   {o["median_px"]:.2f} / {o["p95_px"]:.2f} / '
                      f'{o["max_clear_px"]:.2f} px ({o["matched"]}/{o["references"]})')
-        print(line)
-    print('* max over markers at least a side away from the image edge; corners AprilTag clamped to whole pixels are '
-          'left out')
+        lines.append(line)
+    lines.append('* max over markers at least a side away from the image edge; corners AprilTag clamped to whole '
+                 'pixels are left out')
+    return '\n'.join(lines)
 
 
 def _fixture_photos() -> Path:
@@ -280,14 +283,13 @@ def main(argv=None) -> int:
             r = evaluate(METHODS[key], samples, camera, np.radians(args.imu_noise_deg), np.random.default_rng(7))
             r['name'] = METHODS[key](samples[0].pad).name
             results[resolution][key] = r
-    print_table(results)
     photos = photo_rows(Path(args.photos) if args.photos else _fixture_photos())
-    print_photos(photos)
+    data = {'results': results, 'photos': photos, 'arguments': vars(args), 'paper_hz': PAPER_HZ,
+            'opencv': cv2.__version__, 'machine': platform.processor() or platform.machine()}
+    print(table(data))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({'results': results, 'photos': photos, 'arguments': vars(args), 'paper_hz': PAPER_HZ,
-                               'opencv': cv2.__version__, 'machine': platform.processor() or platform.machine()},
-                              indent=1))
+    out.write_text(json.dumps(data, indent=1))
     print(f'\nwritten {out}')
     return 0
 

@@ -56,7 +56,7 @@ def _publish(count: int, rate: float, width: int, height: int) -> None:
 
 def _run(env: dict, count: int, rate: float, size: str) -> dict:
     """Publisher and subscriber as two fresh processes in env (Fast DDS reads its profile once per process)."""
-    me = [sys.executable, '-m', 'landing_bringup.bench_dds']
+    me = [sys.executable, '-m', 'landing_bench.bench_dds']
     sub = subprocess.Popen(me + ['--subscriber', str(count / rate + 8.0)], env=env, stdout=subprocess.PIPE, text=True)
     pub = subprocess.run(me + ['--publisher', '--count', str(count), '--rate', str(rate), '--size', size], env=env,
                          timeout=count / rate + 60)
@@ -91,14 +91,22 @@ def main(argv=None) -> int:
                                                              'FASTDDS_DEFAULT_PROFILES_FILE')}
     results = {'config/fastdds.xml': _run(profiled, args.count, args.rate, args.size),
                'Fast DDS defaults': _run(plain, args.count, args.rate, args.size)}
-    print(f'{args.size} rgb8 at {args.rate:.0f} Hz, {args.count} images, best effort')
-    print(f'{"profile":22} {"received":>9} {"median ms":>10} {"p95 ms":>8}')
-    for name, r in results.items():
-        print(f'{name:22} {r["received"]:>5}/{r["sent"]:<3} {r["median_ms"] or float("nan"):10.2f} '
-              f'{r["p95_ms"] or float("nan"):8.2f}')
+    data = {'results': results, 'arguments': vars(args)}
+    print(table(data))
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps({'results': results, 'arguments': vars(args)}, indent=1))
+    Path(args.out).write_text(json.dumps(data, indent=1))
     return 0
+
+
+def table(data: dict) -> str:
+    """The benchmark's table from the JSON it writes."""
+    args = data['arguments']
+    lines = [f'{args["size"]} rgb8 at {args["rate"]:.0f} Hz, {args["count"]} images, best effort',
+             f'{"profile":22} {"received":>9} {"median ms":>10} {"p95 ms":>8}']
+    for name, r in data['results'].items():
+        lines.append(f'{name:22} {r["received"]:>5}/{r["sent"]:<3} {r["median_ms"] or float("nan"):10.2f} '
+                     f'{r["p95_ms"] or float("nan"):8.2f}')
+    return '\n'.join(lines)
 
 
 if __name__ == '__main__':

@@ -175,28 +175,33 @@ def main(argv=None) -> int:
     rate = decode_rate(capture)
     navdata = run_phase(False, args.seconds, args.domain_id, args.fps)
     video = run_phase(True, args.seconds, args.domain_id, args.fps)
-    video_cpu = video['driver_cpu_fraction'] - navdata['driver_cpu_fraction']
+    data = {'decode_rate_per_s': rate, 'navdata_phase': navdata, 'video_phase': video,
+            'video_cpu_fraction': video['driver_cpu_fraction'] - navdata['driver_cpu_fraction'], 'arguments': vars(args)}
+    print(table(data))
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(data, indent=1))
+    print(f'\nwritten {out}')
+    return 0
+
+
+def table(data: dict) -> str:
+    """The benchmark's table from the JSON it writes."""
+    navdata, video = data['navdata_phase'], data['video_phase']
     rows = [
-        ('navdata decode, full packets/s (one core)', f'{rate:,.0f}', '>= 50,000'),
+        ('navdata decode, full packets/s (one core)', f"{data['decode_rate_per_s']:,.0f}", '>= 50,000'),
         ('navdata -> Imu rate, Hz', f"{navdata['imu_rate_hz']:.0f}", '200'),
         ('navdata -> Imu latency, median / p95 ms', f"{navdata['imu_latency_median_ms']:.2f} / "
                                                     f"{navdata['imu_latency_p95_ms']:.2f}", 'median < 2'),
         ('driver CPU, navdata at 200 Hz', f"{100 * navdata['driver_cpu_fraction']:.1f} % of a core", ''),
-        (f'video -> Image, fps (emulator at {args.fps:.0f})', f"{video['image_fps']:.1f}", '30'),
+        (f"video -> Image, fps (emulator at {data['arguments']['fps']:.0f})", f"{video['image_fps']:.1f}", '30'),
         ('video capture -> Image latency, median / p95 ms', f"{video['image_latency_median_ms']:.1f} / "
                                                              f"{video['image_latency_p95_ms']:.1f}", ''),
-        ('driver CPU, video 640x360 (beyond navdata)', f'{100 * video_cpu:.1f} % of a core', '< 15 %'),
+        ('driver CPU, video 640x360 (beyond navdata)', f"{100 * data['video_cpu_fraction']:.1f} % of a core", '< 15 %'),
     ]
     width = max(len(r[0]) for r in rows)
-    print(f'{"measure":{width}}  {"value":>24}  target')
-    for name, value, target in rows:
-        print(f'{name:{width}}  {value:>24}  {target}')
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({'decode_rate_per_s': rate, 'navdata_phase': navdata, 'video_phase': video,
-                               'video_cpu_fraction': video_cpu, 'arguments': vars(args)}, indent=1))
-    print(f'\nwritten {out}')
-    return 0
+    return '\n'.join([f'{"measure":{width}}  {"value":>24}  target'] +
+                     [f'{name:{width}}  {value:>24}  {target}'.rstrip() for name, value, target in rows])
 
 
 def _fixture_capture() -> Path:

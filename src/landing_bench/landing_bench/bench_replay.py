@@ -131,34 +131,41 @@ def main(argv=None) -> int:
         print(file=sys.stderr)
     identical = all(o['estimates'] == offline[0]['estimates'] for o in offline)
     real_time = sum(r['images_per_s'] / r['rate'] for r in rows if r['rate'] == 1.0) / args.repeats
-    print(f'{"mode":>8} {"x real time":>11} {"detections kept":>16} {"vision err":>11} {"filter RMSE":>12} '
-          f'{"(min-max)":>13}')
-    first = offline[0]
-    print(f'{"offline":>8} {first["x_real_time"]:11.1f} {100 * first["detections"] / first["recorded_detections"]:15.0f}% '
-          f'{100 * first["vision_error_median_m"]:8.2f} cm {100 * first["filter_rmse_m"]:9.2f} cm '
-          f'{"":>13}  on one core; {offline[1]["x_real_time"]:.1f}x on all, {offline[2]["x_real_time"]:.1f}x beside 2 '
-          f'CPU hogs: estimates {"identical" if identical else "DIFFERENT"} in the 3 runs')
-    print(f'{"":>8} marker search alone over the {floor["frames"]} frames, one core: OpenCV\'s plain ArucoDetector '
-          f'{floor["opencv_plain_s"]:.2f} s, aruco_pose\'s {floor["aruco_pose_s"]:.2f} s: at most '
-          f'{floor["ceiling_x_real_time"]:.1f}x real time')
-    for rate in args.rates:
-        group = [r for r in rows if r['rate'] == rate]
-        rmse = [100 * r['filter_rmse_m'] for r in group]
-        speed = sum(r['images_per_s'] for r in group) / len(group) / real_time
-        kept = sum(r['kept'] for r in group) / len(group)
-        vision = sum(r['vision_error_median_m'] for r in group) / len(group)
-        print(f'{f"{rate:g}x":>8} {speed:11.2f} {100 * kept:15.0f}% {100 * vision:8.2f} cm '
-              f'{sum(rmse) / len(rmse):9.2f} cm {f"{min(rmse):.1f}-{max(rmse):.1f}":>13}')
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     for o in offline:
         o.pop('estimates')
-    out.write_text(json.dumps({'real_time_images_per_s': real_time, 'rows': rows, 'offline': offline,
-                               'detector_floor': floor,
-                               'offline_identical': identical, 'bag': str(bag), 'arguments': vars(args)},
-                              indent=1, default=str))
+    data = {'real_time_images_per_s': real_time, 'rows': rows, 'offline': offline, 'detector_floor': floor,
+            'offline_identical': identical, 'bag': str(bag), 'arguments': vars(args)}
+    print(table(json.loads(json.dumps(data, default=str))))
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(data, indent=1, default=str))
     print(f'written {out}')
     return 0
+
+
+def table(data: dict) -> str:
+    """The benchmark's table from the JSON it writes: the offline evaluation, the search's ceiling, each rate."""
+    offline, floor, rows = data['offline'], data['detector_floor'], data['rows']
+    first = offline[0]
+    lines = [f'{"mode":>8} {"x real time":>11} {"detections kept":>16} {"vision err":>11} {"filter RMSE":>12} '
+             f'{"(min-max)":>13}',
+             f'{"offline":>8} {first["x_real_time"]:11.1f} '
+             f'{100 * first["detections"] / first["recorded_detections"]:15.0f}% '
+             f'{100 * first["vision_error_median_m"]:8.2f} cm {100 * first["filter_rmse_m"]:9.2f} cm '
+             f'{"":>13}  on one core; {offline[1]["x_real_time"]:.1f}x on all, {offline[2]["x_real_time"]:.1f}x '
+             f'beside 2 CPU hogs: estimates {"identical" if data["offline_identical"] else "DIFFERENT"} in the 3 runs',
+             f'{"":>8} marker search alone over the {floor["frames"]} frames, one core: OpenCV\'s plain '
+             f'ArucoDetector {floor["opencv_plain_s"]:.2f} s, aruco_pose\'s {floor["aruco_pose_s"]:.2f} s: at most '
+             f'{floor["ceiling_x_real_time"]:.1f}x real time']
+    for rate in data['arguments']['rates']:
+        group = [r for r in rows if r['rate'] == rate]
+        rmse = [100 * r['filter_rmse_m'] for r in group]
+        speed = sum(r['images_per_s'] for r in group) / len(group) / data['real_time_images_per_s']
+        kept = sum(r['kept'] for r in group) / len(group)
+        vision = sum(r['vision_error_median_m'] for r in group) / len(group)
+        lines.append(f'{f"{rate:g}x":>8} {speed:11.2f} {100 * kept:15.0f}% {100 * vision:8.2f} cm '
+                     f'{sum(rmse) / len(rmse):9.2f} cm {f"{min(rmse):.1f}-{max(rmse):.1f}":>13}')
+    return '\n'.join(lines)
 
 
 if __name__ == '__main__':

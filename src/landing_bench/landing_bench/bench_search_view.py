@@ -5,7 +5,7 @@ The controller's search heights (search_far/mid/low_altitude in config/landing.y
 height reads the marker only in a band of distances, where the pad is 10-15 degrees below the horizon (higher up the
 pad is under the view, lower down the marker is too foreshortened to decode).
 
-  ros2 run landing_bringup bench_search_view [--scenario config/sim/indoor.yaml] [--out runs/bench_search_view.json]
+  ros2 run landing_bench bench_search_view [--scenario config/sim/indoor.yaml] [--out runs/bench_search_view.json]
 """
 from __future__ import annotations
 
@@ -79,16 +79,19 @@ def measure(scenario_path: str, heights, distances, count: int) -> dict:
     return table
 
 
-def print_table(table: dict, heights, distances) -> None:
-    print('detected / frames, at each end of the gain band; columns: distance from the pad (m)')
-    print('height m  ' + ''.join(f'{d:>12.1f}' for d in distances))
-    gains = sorted({row['gain'] for row in table.values()})
+def table(data: dict) -> str:
+    """The benchmark's table from the JSON it writes: per height and distance, the detections at each gain."""
+    cells = {(c['height_m'], c['distance_m'], c['gain']): c for c in data['cells']}
+    heights = sorted({h for h, _, _ in cells})
+    distances = sorted({d for _, d, _ in cells})
+    gains = sorted({g for _, _, g in cells})
+    lines = ['detected / frames, at each end of the gain band; columns: distance from the pad (m)',
+             'height m  ' + ''.join(f'{d:>12.1f}' for d in distances)]
     for height in heights:
-        cells = []
-        for distance in distances:
-            rows = [table[f'{g}/{height}/{distance}'] for g in gains]
-            cells.append(' '.join(f"{r['detected']}/{r['frames']}" for r in rows))
-        print(f'{height:<10.2f}' + ''.join(f'{c:>12}' for c in cells))
+        row = [' '.join(f"{cells[height, d, g]['detected']}/{cells[height, d, g]['frames']}" for g in gains)
+               for d in distances]
+        lines.append(f'{height:<10.2f}' + ''.join(f'{c:>12}' for c in row))
+    return '\n'.join(lines)
 
 
 def main(argv=None) -> int:
@@ -101,14 +104,15 @@ def main(argv=None) -> int:
     parser.add_argument('--out', default='runs/bench_search_view.json')
     args = parser.parse_args(argv)
     try:
-        table = measure(args.scenario, args.heights, args.distances, args.frames)
+        cells = measure(args.scenario, args.heights, args.distances, args.frames)
     except (ScenarioError, OSError) as exc:
         print(f'bench_search_view: {exc}', file=sys.stderr)
         return 2
-    print_table(table, args.heights, args.distances)
+    data = {'scenario': args.scenario, 'cells': list(cells.values())}
+    print(table(data))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({'scenario': args.scenario, 'cells': list(table.values())}, indent=1))
+    out.write_text(json.dumps(data, indent=1))
     print(f'written {out}')
     return 0
 

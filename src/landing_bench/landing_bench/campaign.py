@@ -176,16 +176,21 @@ def table(sets: dict[str, dict], paper: dict) -> str:
     return '\n'.join(lines)
 
 
+def report_table(data: dict) -> str:
+    """A campaign's table and pace from the JSON report() writes."""
+    total, seconds = sum(r['runs'] for r in data['sets'].values()), data['seconds']
+    return (table(data['sets'], data['paper']) + f'\n{total} trials in {seconds / 60:.1f} min on {data["workers"]} '
+            f'workers ({total / seconds * 60:.1f} a minute, {total / seconds * 3600:.0f} an hour)')
+
+
 def report(sets: dict[str, dict], trials: dict[str, list[dict]], out: Path, paper: dict, arguments: dict,
            workers: int, seconds: float) -> None:
     """A finished campaign: the table and its pace printed; the JSON with every trial, and the plots beside it."""
-    print(table(sets, paper))
-    total = sum(r['runs'] for r in sets.values())
-    print(f'{total} trials in {seconds / 60:.1f} min on {workers} workers ({total / seconds * 60:.1f} a minute, '
-          f'{total / seconds * 3600:.0f} an hour)')
+    data = {'sets': sets, 'trials': trials, 'paper': paper, 'arguments': arguments, 'workers': workers,
+            'seconds': seconds}
+    print(report_table(data))
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({'sets': sets, 'trials': trials, 'paper': paper, 'arguments': arguments,
-                               'workers': workers, 'seconds': seconds}, indent=1, default=str))
+    out.write_text(json.dumps(data, indent=1, default=str))
     plots = write_plots(sets, trials, out.parent / (out.stem + '_plots'), paper)
     print(f'written {out} and {", ".join(str(p) for p in plots)}')
 

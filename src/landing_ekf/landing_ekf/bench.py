@@ -65,19 +65,27 @@ def main(argv=None) -> int:
     parser.add_argument('--flights', type=int, default=10)
     parser.add_argument('--out', default='runs/bench_ekf.json')
     args = parser.parse_args(argv)
-    results = evaluate(args.flights)
-    print(f'{"estimator":14} {"pos RMSE (seen)":>16} {"vel RMSE":>9} {"drift 2 s mean":>15} {"max":>7} {"ms/update":>10}')
-    for name, r in results.items():
-        print(f'{name:14} {100 * r["position_rmse_m"]:13.2f} cm {r["velocity_rmse_mps"]:7.3f}/s '
-              f'{100 * r["drift_mean_m"]:12.1f} cm {100 * r["drift_max_m"]:5.1f}cm {r["ms_per_update"]:10.3f}')
-    ours, paper = results['landing_ekf'], results['paper scheme']
-    print(f'\nposition RMSE: {paper["position_rmse_m"] / ours["position_rmse_m"]:.1f}x better than the paper\'s scheme;'
-          f' drift after 2 s: {paper["drift_mean_m"] / ours["drift_mean_m"]:.1f}x smaller')
+    data = {'results': evaluate(args.flights), 'arguments': vars(args)}
+    print(table(data))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({'results': results, 'arguments': vars(args)}, indent=1))
+    out.write_text(json.dumps(data, indent=1))
     print(f'written {out}')
     return 0
+
+
+def table(data: dict) -> str:
+    """The benchmark's table from the JSON it writes."""
+    results = data['results']
+    lines = [f'{"estimator":14} {"pos RMSE (seen)":>16} {"vel RMSE":>9} {"drift 2 s mean":>15} {"max":>7} '
+             f'{"ms/update":>10}']
+    for name, r in results.items():
+        lines.append(f'{name:14} {100 * r["position_rmse_m"]:13.2f} cm {r["velocity_rmse_mps"]:7.3f}/s '
+                     f'{100 * r["drift_mean_m"]:12.1f} cm {100 * r["drift_max_m"]:5.1f}cm {r["ms_per_update"]:10.3f}')
+    ours, paper = results['landing_ekf'], results['paper scheme']
+    lines += ['', f'position RMSE: {paper["position_rmse_m"] / ours["position_rmse_m"]:.1f}x better than the paper\'s '
+                  f'scheme; drift after 2 s: {paper["drift_mean_m"] / ours["drift_mean_m"]:.1f}x smaller']
+    return '\n'.join(lines)
 
 
 if __name__ == '__main__':
