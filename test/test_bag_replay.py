@@ -62,7 +62,8 @@ def test_a_recorded_landing_is_an_ordinary_bag_that_evaluates_like_the_live_run(
     assert offline['outcome'] == 'landed'
     assert offline['landing_error_m'] == pytest.approx(live['landing_error_m'], abs=0.01)
     assert offline['time_s'] == pytest.approx(live['time_s'], abs=0.5)
-    # How many frames aruco_pose had time for depends on the machine's load; that it found the pad, and how well, does not.
+    # How many frames aruco_pose had time for depends on the machine's load; that it found the pad, and how well,
+    # does not.
     assert offline['detections'] >= 20 and offline['vision_error_m']['horizontal']['median'] < 0.03
     assert 75 <= offline['latency_ms']['vision']['median'] < 400  # the drone's 75-200 ms video latency and more
     assert (next(tmp_path.glob('evaluate-*')) / 'xyz.png').exists()
@@ -126,7 +127,8 @@ def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recor
     # player starts once the recorder is matched with the nodes: a replay on a busy machine lost its first eight.)
     assert 0.9 * recorded_run['detections'] <= replayed['detections'] <= replayed['frames']
     # A frame analysed live and on replay gives the same pose: the same image, the same IMU up to its stamp; within
-    # 2 cm when one of the two had to go on without the IMU at its stamp (beside two CPU burners: 1 frame of 86, 1.6 mm).
+    # 2 cm when one of the two had to go on without the IMU at its stamp (beside two CPU burners: 1 frame of 86,
+    # 1.6 mm).
     live = {round(row[0], 3): row[1:] for row in run['series']['vision_recorded']}
     both = [max(abs(a - b) for a, b in zip(live[round(row[0], 3)], row[1:]))
             for row in run['series']['vision'] if round(row[0], 3) in live]

@@ -13,7 +13,8 @@ from aruco_pose.detector import MarkerDetector
 
 from conftest import WORKSPACE
 
-CONTROLLER = yaml.safe_load((WORKSPACE / 'config' / 'landing.yaml').read_text())['landing_controller']['ros__parameters']
+CONTROLLER = yaml.safe_load((WORKSPACE / 'config' / 'landing.yaml').read_text())['landing_controller'][
+    'ros__parameters']
 VIEW_AHEAD, CUTOFF = CONTROLLER['view_ahead'], CONTROLLER['cutoff_height']
 
 

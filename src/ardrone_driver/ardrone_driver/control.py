@@ -22,6 +22,7 @@ EMERGENCY_BIT = 1 << 31
 
 @dataclass
 class LinkStatus:
+    """What the driver knows of its link to the drone: connected, how many navdata gaps, the last packet's time."""
     connected: bool = False
     gaps: int = 0
     last_navdata: float | None = None

@@ -16,6 +16,7 @@ G = 9.80665
 
 @dataclass(frozen=True)
 class Attitude:
+    """Roll, pitch and yaw in rad, REP-103 signs."""
     roll: float
     pitch: float
     yaw: float
@@ -30,6 +31,7 @@ class Attitude:
 
 
 def attitude(p: Navdata) -> Attitude | None:
+    """The drone's attitude from a packet's demo option in REP-103 signs, or None without it."""
     demo = p.options.get('demo')
     if demo is None:
         return None
@@ -38,6 +40,7 @@ def attitude(p: Navdata) -> Attitude | None:
 
 
 def angular_velocity(p: Navdata) -> tuple[float, float, float] | None:
+    """The gyros in rad/s, REP-103 body axes, or None without phys_measures."""
     phys = p.options.get('phys_measures')
     if phys is None:
         return None
@@ -46,6 +49,7 @@ def angular_velocity(p: Navdata) -> tuple[float, float, float] | None:
 
 
 def linear_acceleration(p: Navdata) -> tuple[float, float, float] | None:
+    """The accelerometers in m/s^2, REP-103 body axes, or None without phys_measures."""
     phys = p.options.get('phys_measures')
     if phys is None:
         return None
@@ -84,6 +88,7 @@ def state_name(p: Navdata) -> str:
 
 @dataclass(frozen=True)
 class Pcmd:
+    """One progressive command: fractions of the drone's limits, in its own signs."""
     roll: float
     pitch: float
     gaz: float

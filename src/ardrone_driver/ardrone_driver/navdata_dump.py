@@ -25,6 +25,7 @@ def datagrams(data: bytes) -> list[bytes]:
 
 
 def record(packet) -> dict:
+    """One packet as a JSON-ready dict: header, state and each option (raw ones in hex)."""
     options = {}
     for key, value in packet.options.items():
         options[str(key)] = value.hex() if isinstance(value, bytes) else value
@@ -36,6 +37,7 @@ def record(packet) -> dict:
 
 
 def main(argv=None) -> int:
+    """The navdata_dump command; exit code 0, or 1 when a packet was rejected."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('files', nargs='+', help='navdata captures')
     args = parser.parse_args(argv)

@@ -13,6 +13,7 @@ from .video import PaveFramer, VideoDecoder
 
 
 def main(argv=None) -> int:
+    """The pave_dump command; exit code 0, 1 when no PaVE frame was found, 2 for an unreadable capture."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('capture', help='a file of PaVE-framed H.264 as received on TCP 5555')
     parser.add_argument('--out', help='folder for frame_<number>.png')

@@ -18,6 +18,7 @@ class DisturbanceError(ValueError):
 
 @dataclass(frozen=True)
 class Window:
+    """A time window from the landing's first movement command: at, for duration (s)."""
     at: float
     duration: float
 
@@ -27,11 +28,13 @@ class Window:
 
 @dataclass(frozen=True)
 class Gust(Window):
+    """Wind added over a window."""
     velocity: tuple = (0.0, 0.0)   # m/s, the air's velocity in the pad's x, y
 
 
 @dataclass(frozen=True)
 class Occlusion(Window):
+    """A window in which a camera does not see the pad's markers."""
     camera: str = 'both'           # front, bottom or both: that camera sees the pad without its markers
 
 
@@ -64,6 +67,7 @@ def _window(kind: type, name: str, entry, k: int) -> Window:
 
 @dataclass
 class Disturbances:
+    """A scenario's timed events: gusts, occlusions and navdata dropouts."""
     gusts: list = field(default_factory=list)
     occlusions: list = field(default_factory=list)
     navdata_dropouts: list = field(default_factory=list)

@@ -63,6 +63,7 @@ class Shot:
 
 @dataclass
 class EmulatorConfig:
+    """The emulated drone's sockets, pad, camera, video and sensor settings."""
     host: str = '127.0.0.1'
     at_port: int = 5556
     navdata_port: int = 5554

@@ -18,6 +18,7 @@ from .scene import CameraScene, load_camera, load_pad
 
 
 def main(argv=None) -> int:
+    """The ardrone_emulator command: the drone's side of the protocol until Ctrl-C."""
     share = Path(get_package_share_directory('ardrone_sim'))
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--host', default='127.0.0.1')

@@ -4,6 +4,7 @@ from landing_common.signals import stop_on_signals
 
 
 def main() -> int:
+    """The ardrone_sim_node executable: stop signals taken on the first line, then the node."""
     stop = stop_on_signals()
     from .sim_node import main as run
     return run(stop=stop)

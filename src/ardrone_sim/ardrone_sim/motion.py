@@ -22,6 +22,7 @@ BASE_LINK_HEIGHT = 0.05  # m: base_link (the cameras, the sonar) above the skids
 
 @dataclass
 class Limits:
+    """The drone's configured limits (its euler_angle_max, control_vz_max, control_yaw, altitude_max)."""
     euler_angle_max: float = 0.21      # rad
     control_vz_max: float = 0.7        # m/s
     control_yaw: float = 1.75          # rad/s
@@ -30,6 +31,7 @@ class Limits:
 
 @dataclass
 class Dynamics:
+    """The motion model's time constants and speed coefficients (sin(tilt) to speed)."""
     tilt_tau: float = 0.12
     c1: float = 0.58
     vz_tau: float = 0.8
@@ -44,6 +46,7 @@ class Dynamics:
 
 @dataclass
 class DroneState:
+    """Position, velocity and attitude of the simulated drone, in the pad's frame."""
     position: np.ndarray = field(default_factory=lambda: np.zeros(3))
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))   # world frame
     acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))  # world frame, of the last step
@@ -178,7 +181,8 @@ class MotionModel:
         return np.array([f[0], -f[1], -f[2]])
 
     def body_velocity(self) -> np.ndarray:
-        """Velocity in the drone's yaw frame, drone convention (vx forward, vy right, vz down)... as navdata sends it."""
+        """Velocity in the drone's yaw frame, in the drone's convention (vx forward, vy right, vz down), as navdata
+        sends it."""
         s = self.state
         c, sn = math.cos(-s.psi), math.sin(-s.psi)
         forward = c * s.velocity[0] + sn * s.velocity[1]

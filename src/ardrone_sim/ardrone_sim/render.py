@@ -37,6 +37,7 @@ class PadMarker(Protocol):
 
 
 class Pad(Protocol):
+    """What the renderer needs of a pad: its dictionary and its markers."""
     dictionary: str
     markers: Sequence[PadMarker]
 
@@ -129,7 +130,8 @@ class PadRenderer:
         """The scene as float32 grey levels before any sensor effect (for a caller that adds its own)."""
         x, y, hits = self.floor_points(T_pad_camera)
         value = self._shade_floor(x, y)
-        on_pad = hits & (x >= self._pad_lo[0]) & (x <= self._pad_hi[0]) & (y >= self._pad_lo[1]) & (y <= self._pad_hi[1])
+        on_pad = (hits & (x >= self._pad_lo[0]) & (x <= self._pad_hi[0])
+                  & (y >= self._pad_lo[1]) & (y <= self._pad_hi[1]))
         value[on_pad] = WHITE
         idx = np.flatnonzero(on_pad)
         for marker in self._markers if markers else ():

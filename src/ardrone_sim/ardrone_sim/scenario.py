@@ -18,6 +18,7 @@ class ScenarioError(ValueError):
 
 @dataclass
 class SimScenario:
+    """A simulated world: start, pad, room, sensors, camera and timed disturbances (docs/simulator.md)."""
     pad: str = 'paper_130mm.yaml'       # a file in the pads folder, or a path
     start: list = field(default_factory=lambda: [-2.3, -1.5, 0.75])
     yaw: float = 0.0                    # rad, REP-103 (counter-clockwise from the pad's x axis)
@@ -53,6 +54,7 @@ class SimScenario:
 
 
 def load_scenario(path: str | Path) -> SimScenario:
+    """A scenario YAML file; ScenarioError naming the key or value that is wrong."""
     try:
         data = yaml.safe_load(Path(path).read_text()) or {}
     except (OSError, yaml.YAMLError) as exc:

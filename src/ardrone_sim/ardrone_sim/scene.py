@@ -13,7 +13,8 @@ from scipy.spatial.transform import Rotation
 from .render import PadRenderer, marker_corners
 from .room import Banded
 
-# Optical frames in base_link (docs/architecture.md, Frames): front at (0.21, 0, 0) looking forward, bottom at (0, -0.02, 0) looking down.
+# Optical frames in base_link (docs/architecture.md, Frames): front at (0.21, 0, 0) looking forward, bottom at
+# (0, -0.02, 0) looking down.
 MOUNTS = {0: ((0.21, 0.0, 0.0), (-np.pi / 2, 0.0, -np.pi / 2)), 1: ((0.0, -0.02, 0.0), (np.pi, 0.0, -np.pi / 2))}
 # The longest smear a 12 ms exposure gets on the drone: a 5 rad/s turn sweeps about 70 px of the 720p front image.
 MAX_BLUR_PX = 80.0

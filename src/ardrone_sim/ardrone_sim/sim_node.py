@@ -22,6 +22,7 @@ CLOCK_PERIOD = 0.01  # s of wall time between /clock messages (the nodes' time r
 
 
 class SimNode(Node):
+    """The emulated drone as a node: its sockets for the driver, its truth on sim/ground_truth."""
     def __init__(self, **kwargs):
         super().__init__('ardrone_sim', **kwargs)
         share = Path(get_package_share_directory('ardrone_sim'))
@@ -70,7 +71,8 @@ class SimNode(Node):
         """A warning when the renderer failed on a frame since the last look (the stream goes on without it)."""
         errors = self.emulator.stats['video_frame_errors']
         if errors > self._frame_errors:
-            self.get_logger().warning(f'{errors} frames not rendered so far, the last: {self.emulator.last_frame_error}')
+            self.get_logger().warning(f'{errors} frames not rendered so far, the last: '
+                                      f'{self.emulator.last_frame_error}')
             self._frame_errors = errors
 
     def _parameter(self, name: str, default, description: str):

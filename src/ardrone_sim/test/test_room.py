@@ -122,7 +122,8 @@ def test_motion_blur_smears_an_edge_over_its_shift():
 
 
 def test_a_pad_beside_the_view_is_not_smeared_and_a_fast_turn_is_bounded():
-    scene = CameraScene(load_pad(CONFIG.parent / 'pads' / 'paper_130mm.yaml'), load_camera(CAMERAS / 'ardrone_front.yaml'),
+    scene = CameraScene(load_pad(CONFIG.parent / 'pads' / 'paper_130mm.yaml'),
+                        load_camera(CAMERAS / 'ardrone_front.yaml'),
                         load_camera(CAMERAS / 'ardrone_bottom.yaml'), exposure=0.012)
 
     def smear(position, psi, yaw_rate):

@@ -65,5 +65,8 @@ def corner_errors(raw_quads: list[np.ndarray], quads, image_shape: tuple[int, in
         if truth.min() > side and truth[:, 0].max() < image_shape[1] - side and \
                 truth[:, 1].max() < image_shape[0] - side:
             clear.append(errors)
-    join = (lambda parts: np.concatenate(parts) if parts else np.zeros(0))
-    return {'matched': matched, 'references': len(raw_quads), 'all': join(every), 'clear': join(clear)}
+    return {'matched': matched, 'references': len(raw_quads), 'all': _joined(every), 'clear': _joined(clear)}
+
+
+def _joined(parts: list[np.ndarray]) -> np.ndarray:
+    return np.concatenate(parts) if parts else np.zeros(0)

@@ -41,6 +41,7 @@ def _camera_model(path: str) -> tuple[CameraModel, bool]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The detect_folder command: one JSON line per image; exit code 2 for bad input, 1 for an undecodable image."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('folder', help='folder of images (png, jpg, ...)')
     parser.add_argument('--camera', required=True, help='camera calibration YAML')

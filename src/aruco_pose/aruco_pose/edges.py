@@ -1,9 +1,10 @@
 """Corner refinement by fitting the marker's four outer edges, the way AprilTag refines, but in undistorted coordinates.
 
 Along each edge, between its corners, the image is sampled across the edge; the edge point is the centroid of the
-squared dark-to-light gradient (squared, so the step itself outweighs the halo a JPEG's sharpening puts beside it). A line fitted to those points (after undistortion, where edges are straight) meets its
-neighbours at the corners. Using whole edges instead of a corner's neighbourhood halves and more the error of
-cornerSubPix on slanted or blurred markers, at a fraction of the cost of OpenCV's APRILTAG refinement.
+squared dark-to-light gradient (squared, so the step itself outweighs the halo a JPEG's sharpening puts beside it). A
+line fitted to those points (after undistortion, where edges are straight) meets its neighbours at the corners. Using
+whole edges instead of a corner's neighbourhood halves and more the error of cornerSubPix on slanted or blurred markers,
+at a fraction of the cost of OpenCV's APRILTAG refinement.
 """
 from __future__ import annotations
 

@@ -28,6 +28,7 @@ class DronePose:
 
 @dataclass
 class FrameResult:
+    """One image's detection, the drone's pose from it (None without one), and the timings."""
     detection: Detection
     pose: DronePose | None
     stats: dict = field(default_factory=dict)

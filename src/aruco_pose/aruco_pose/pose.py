@@ -2,13 +2,13 @@
 
 Conventions: a pose (R, t) maps landing_pad points into the camera's optical frame, X_c = R X_pad + t.
 
-Without attitude, candidates come from cv2.solvePnPGeneric (IPPE_SQUARE for a lone marker, IPPE for several); the one with
-clearly lower reprojection error wins, else the one closest to the last pose. With the drone's roll and pitch the
+Without attitude, candidates come from cv2.solvePnPGeneric (IPPE_SQUARE for a lone marker, IPPE for several); the one
+with clearly lower reprojection error wins, else the one closest to the last pose. With the drone's roll and pitch the
 world's up direction in the camera is known, and the pose follows in closed form: rays turned level meet the floor in a
 2-D similarity of the pad points (scale = height, rotation = yaw), solved by linear least squares. Either start is then
-refined by Gauss-Newton on the reprojection error (in pixels, undistorted), with the attitude as a prior when given.
-The inverse of the final normal matrix is the covariance, with the pixel noise taken as the larger of the configured
-corner noise and the residual RMS, so it grows with range and with bad fits.
+refined by Gauss-Newton on the reprojection error (in pixels, undistorted), with the attitude as a prior when given. The
+inverse of the final normal matrix is the covariance, with the pixel noise taken as the larger of the configured corner
+noise and the residual RMS, so it grows with range and with bad fits.
 """
 from __future__ import annotations
 
@@ -24,7 +24,8 @@ _UNDISTORT = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 50, 1e-10)
 
 @dataclass(frozen=True)
 class CameraPose:
-    """R, t: landing_pad -> optical frame. cov: 6x6 over (rotation perturbation w, translation t) in the optical frame."""
+    """R, t: landing_pad -> optical frame. cov: 6x6 over (rotation perturbation w, translation t) in the optical
+    frame."""
 
     R: np.ndarray
     t: np.ndarray
@@ -47,6 +48,7 @@ class SolverConfig:
 
 
 def skew(v: np.ndarray) -> np.ndarray:
+    """The cross-product matrix of v."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
@@ -60,6 +62,7 @@ def _skews(v: np.ndarray) -> np.ndarray:
 
 
 def exp_so3(w: np.ndarray) -> np.ndarray:
+    """The rotation matrix of the rotation vector w."""
     return cv2.Rodrigues(np.asarray(w, float).reshape(3, 1))[0]
 
 

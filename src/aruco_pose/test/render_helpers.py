@@ -9,7 +9,8 @@ MOUNTS = {'bottom': transform(*BOTTOM_CAMERA_MOUNT), 'front': transform(*FRONT_C
 
 
 def drone_frame(renderer: PadRenderer, position, rpy, mount: str, rng=None, noise=1.5, blur=0.4):
-    """Render what the drone at position/rpy (base_link in landing_pad) sees; returns image, T_pad_base, IMU quaternion."""
+    """Render what the drone at position/rpy (base_link in landing_pad) sees; returns image, T_pad_base, IMU
+    quaternion."""
     T_pad_base = transform(position, rpy)
     image = renderer.render(T_pad_base @ MOUNTS[mount], noise_sigma=noise, blur_sigma=blur,
                             rng=rng or np.random.default_rng(0))

@@ -33,7 +33,8 @@ def test_rendered_folder_gives_poses_of_base_link(tmp_path, config_dir, capsys):
 def test_the_tutorial_photo_with_an_opencv_calibration(tmp_path, fixtures_dir, capsys):
     shutil.copy(fixtures_dir / 'aruco' / 'singlemarkersoriginal.jpg', tmp_path)
     pad = tmp_path / 'pad.yaml'
-    pad.write_text('dictionary: DICT_6X6_250\nmarkers: [{id: 40, size: 0.05}, {id: 98, size: 0.05, position: [0.1, 0]}]\n')
+    pad.write_text('dictionary: DICT_6X6_250\n'
+                   'markers: [{id: 40, size: 0.05}, {id: 98, size: 0.05, position: [0.1, 0]}]\n')
     code = main([str(tmp_path), '--camera', str(fixtures_dir / 'aruco' / 'tutorial_camera_params.yml'),
                  '--pad', str(pad)])
     record = json.loads(capsys.readouterr().out)
@@ -70,7 +71,8 @@ def test_every_bad_input_is_one_line_naming_the_file_and_the_fault(tmp_path, con
              ([str(no_distortion), '--camera', camera_file, '--pad', pad_file], 'a file, not a folder of images'),
              ([str(image), '--camera', str(no_distortion), '--pad', pad_file],
               "camera.yaml: missing key 'distortion_coefficients'"),
-             ([str(image), '--camera', camera_file, '--pad', str(duplicate)], 'pad.yaml: markers[1].id: duplicate id 3')]
+             ([str(image), '--camera', camera_file, '--pad', str(duplicate)],
+              'pad.yaml: markers[1].id: duplicate id 3')]
     for args, named in cases:
         assert main(args) == 2
         err = capsys.readouterr().err.strip()

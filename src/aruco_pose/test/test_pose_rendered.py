@@ -41,7 +41,8 @@ def test_bottom_camera_pose_within_one_percent_of_range(bottom, position, rpy, u
 
 
 def test_imu_resolves_the_head_on_ambiguity(bottom):
-    """Directly above a lone square the tilt is ill-determined; the IMU's attitude keeps every frame's position right."""
+    """Directly above a lone square the tilt is ill-determined; the IMU's attitude keeps every frame's position
+    right."""
     cam, pad, renderer = bottom
     rng = np.random.default_rng(7)
     errors = {False: [], True: []}

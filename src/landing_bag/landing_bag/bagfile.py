@@ -53,6 +53,7 @@ class BagError(ValueError):
 
 @dataclass(frozen=True)
 class BagMessage:
+    """One recorded message, still serialised."""
     topic: str
     msgtype: str
     timestamp: int  # ns, when the recorder received it

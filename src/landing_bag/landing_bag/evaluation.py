@@ -39,6 +39,7 @@ def read_series(bag: Bag, origin: int | None = None) -> tuple[dict, dict, int]:
 
 
 def empty_series() -> tuple[dict, dict]:
+    """(series, latency) with nothing in them yet, as add_message fills them."""
     return {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': []}, {'vision': [], 'odom': []}
 
 
@@ -111,7 +112,8 @@ def summarise(series: dict, latency: dict, frames: int) -> dict:
         'detection_rate': round(len(series['vision']) / frames, 4) if frames else None,
         'vision_error_m': {'horizontal': _stats(vision[:, 0]), 'vertical': _stats(vision[:, 1])},
         'filter_error_m': {'horizontal': _stats(odom[:, 0]), 'vertical': _stats(odom[:, 1]),
-                           'horizontal_rmse': round(float(np.sqrt(np.mean(odom[:, 0] ** 2))), 4) if len(odom) else None},
+                           'horizontal_rmse': round(float(np.sqrt(np.mean(odom[:, 0] ** 2))), 4)
+                           if len(odom) else None},
         'latency_ms': {'vision': _stats(latency['vision'], 1000.0), 'odom': _stats(latency['odom'], 1000.0)},
         'phases': [(round(t, 2), p) for t, p in phases],
     }

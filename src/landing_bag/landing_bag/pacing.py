@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Pacing:
+    """When each message of a bag is due, at a rate, from the first one played."""
     first: int           # ns, bag time of the first message played
     rate: float = 1.0    # 2.0 plays twice as fast
 

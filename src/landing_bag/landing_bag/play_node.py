@@ -33,6 +33,7 @@ def _played_qos(recorded: list) -> QoSProfile:
 
 
 class Player(Node):
+    """Publishes a bag's messages with their recorded QoS, and /clock."""
     def __init__(self, bag: Bag, publish_clock: bool):
         super().__init__('bag_player')
         self.pubs = {t: self.create_publisher(message_class(m), t, _played_qos(bag.qos.get(t, [])))
@@ -94,6 +95,7 @@ def play(node: Player, bag: Bag, start: float, rate: float, stopping: list) -> i
 
 
 def parse_args(argv):
+    """The player's command line."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('bag')
     parser.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1: real time)')
@@ -108,6 +110,7 @@ def parse_args(argv):
 
 
 def main(argv=None) -> int:
+    """The play command; exit code 0 played, 2 the bag or the arguments are unusable."""
     argv = sys.argv if argv is None else argv
     args = parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
     if not args.rate > 0 or args.start < 0:

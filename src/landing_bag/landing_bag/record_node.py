@@ -31,6 +31,7 @@ from .messages import message_class
 
 
 class Recorder(Node):
+    """Subscribes to each topic that qualifies as it appears and writes what comes into the bag."""
     def __init__(self, writer: BagWriter, topics: list[str] | None, exclude: list[str],
                  awaited: list[str] | None = None):
         super().__init__('bag_recorder')
@@ -93,6 +94,7 @@ class Recorder(Node):
 
 
 def parse_args(argv):
+    """The recorder's command line."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('output', help='the bag folder to create (must not exist)')
     parser.add_argument('--storage', choices=sorted(STORAGES), default='mcap')
@@ -130,6 +132,7 @@ def _drain(executor: SingleThreadedExecutor, node: Recorder, quiet: float = 0.1,
 
 
 def main(argv=None) -> int:
+    """The record command: records until stopped, then closes the bag; exit code 2 when it cannot create it."""
     argv = sys.argv if argv is None else argv
     args = parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
     try:

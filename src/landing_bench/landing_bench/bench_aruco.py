@@ -1,11 +1,11 @@
 """Benchmark of the pose estimator on rendered sequences with exact truth, side by side with OpenCV's defaults.
 
-Sequences at 640x360 (the AR.Drone's stream, bottom calibration) and 320x240 (the bottom sensor's QVGA, same lens), ranges
-0.2-4 m, view angles 0-60 degrees off the marker's normal. Per method: detection rate, translation error (marker in the
-camera) and camera position error (what landing uses) as % of range, rotation error, flipped solutions (rotation error
-above 10 degrees), and ms per frame on one core, full frame and tracking (all frames, and the frames found in the
-tracking window alone). The baseline is cv2.aruco.ArucoDetector with
-default parameters plus solvePnP(IPPE_SQUARE); the paper ran at 24 Hz.
+Sequences at 640x360 (the AR.Drone's stream, bottom calibration) and 320x240 (the bottom sensor's QVGA, same lens),
+ranges 0.2-4 m, view angles 0-60 degrees off the marker's normal. Per method: detection rate, translation error (marker
+in the camera) and camera position error (what landing uses) as % of range, rotation error, flipped solutions (rotation
+error above 10 degrees), and ms per frame on one core, full frame and tracking (all frames, and the frames found in the
+tracking window alone). The baseline is cv2.aruco.ArucoDetector with default parameters plus solvePnP(IPPE_SQUARE); the
+paper ran at 24 Hz.
 
 Then the real photos of test/fixtures/aruco: per photo, the markers a plain ArucoDetector (SUBPIX,
 minDistanceToBorder 0) finds, how many of them aruco_pose reports (recall), and, on the outdoor AprilTag photos, the
@@ -52,6 +52,7 @@ class Sample:
 
 
 def cameras(bottom_yaml: str) -> dict[str, CameraModel]:
+    """The two cameras benchmarked: the bottom calibration at 640x360, and QVGA through the same lens."""
     bottom = CameraModel.from_yaml(bottom_yaml)
     f = 160.0 / np.tan(np.radians(32.0)) * 1.25  # 64 degrees across the 400 px diagonal of QVGA
     K = np.array([[f, 0.0, 159.5], [0.0, f, 119.5], [0.0, 0.0, 1.0]])
@@ -232,6 +233,7 @@ def photo_rows(folder: Path) -> list[dict]:
 
 
 def photo_table(rows: list[dict]) -> str:
+    """The real photos' table: recall against OpenCV, corners against the AprilTag library's."""
     lines = [f'{"real photo":32} {"OpenCV":>6} {"ours":>5} {"recall":>7}   corners vs AprilTag: '
              f'ours median / p95 / max*   OpenCV SUBPIX median / p95 / max*']
     for r in rows:
@@ -256,6 +258,7 @@ def _fixture_photos() -> Path:
 
 
 def main(argv=None) -> int:
+    """The bench_aruco command."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--sequences', type=int, default=24, help='sequences per resolution')
     parser.add_argument('--length', type=int, default=25, help='frames per sequence')

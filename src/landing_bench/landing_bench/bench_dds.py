@@ -70,6 +70,7 @@ def _run(env: dict, count: int, rate: float, size: str) -> dict:
 
 
 def main(argv=None) -> int:
+    """The bench_dds command (and, with hidden flags, its publisher and subscriber processes)."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--count', type=int, default=300)
     parser.add_argument('--rate', type=float, default=30.0)

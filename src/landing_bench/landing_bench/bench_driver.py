@@ -32,6 +32,7 @@ BITS, BLOCK = 12, 40
 
 
 def decode_rate(path: Path, seconds: float = 2.0) -> float:
+    """Full navdata packets decoded per second, over the capture again and again for seconds."""
     data = path.read_bytes()
     count, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds:
@@ -70,6 +71,7 @@ class TaggedEmulator(DroneEmulator):
 
 
 def frame_number(image: np.ndarray) -> int:
+    """The number the emulator drew into a frame as blocks."""
     value = 0
     for bit in range(BITS):
         x = 20 + bit * (BLOCK + 10) + BLOCK // 2
@@ -164,6 +166,7 @@ def run_phase(video: bool, seconds: float, domain_id: int, fps: float) -> dict:
 
 
 def main(argv=None) -> int:
+    """The bench_driver command."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--seconds', type=float, default=8.0, help='measured seconds per phase')
     parser.add_argument('--fps', type=float, default=30.0, help='emulated video frame rate')
@@ -176,7 +179,8 @@ def main(argv=None) -> int:
     navdata = run_phase(False, args.seconds, args.domain_id, args.fps)
     video = run_phase(True, args.seconds, args.domain_id, args.fps)
     data = {'decode_rate_per_s': rate, 'navdata_phase': navdata, 'video_phase': video,
-            'video_cpu_fraction': video['driver_cpu_fraction'] - navdata['driver_cpu_fraction'], 'arguments': vars(args)}
+            'video_cpu_fraction': video['driver_cpu_fraction'] - navdata['driver_cpu_fraction'],
+            'arguments': vars(args)}
     print(table(data))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

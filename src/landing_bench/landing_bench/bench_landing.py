@@ -44,6 +44,7 @@ def _room(room: dict, rng: np.random.Generator) -> dict:
 
 
 def random_scenario(k: int, room: dict) -> Scenario:
+    """Trial k of a family's random starts: 0-4 m from the pad (a quarter within 1.5 m), any yaw."""
     rng = np.random.default_rng(10_000 + k)
     r = rng.uniform(1.5, 4.0) if k % 4 else rng.uniform(0.0, 1.5)
     bearing = rng.uniform(-math.pi, math.pi)
@@ -58,6 +59,7 @@ def random_scenario(k: int, room: dict) -> Scenario:
 
 
 def paper_scenario(k: int, room: dict, extra_latency: float = 0.0) -> Scenario:
+    """Trial k from the paper's start, with extra_latency s more odometry latency."""
     rng = np.random.default_rng(50_000 + k)
     return Scenario(seed=50_000 + k, latency=0.04 + 0.02 * (k % 3) + extra_latency, **_room(room, rng))
 
@@ -79,6 +81,7 @@ def trial(spec: tuple) -> dict:
 
 
 def main(argv=None) -> int:
+    """The bench_landing command."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--runs', type=int, default=1000, help='random starts per family')
     parser.add_argument('--paper-runs', type=int, default=100, help="runs from the paper's start per family")

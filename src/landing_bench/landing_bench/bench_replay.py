@@ -1,10 +1,10 @@
 """Benchmark of replay: a recorded landing played into aruco_pose and landing_ekf (land --replay) at rising rate
-factors, against real time (rate 1). Per rate: camera images played per second, the share of the recorded
-detections the estimator still makes (it drops frames it cannot keep up with), and the replayed vision and filter
-errors. Each rate is replayed --repeats times (a live replay varies with the load). Beside them the offline evaluation of
-the same bag (no DDS, no wall clock): its speed on one core and on all, whether its estimates are identical in those
-runs and in one beside two CPU-burning processes, and the ceiling the marker search sets on it (OpenCV's plain
-ArucoDetector, and aruco_pose's, over the bag's frames on one core). Prints a table, writes JSON. Without --bag it
+factors, against real time (rate 1). Per rate: camera images played per second, the share of the recorded detections the
+estimator still makes (it drops frames it cannot keep up with), and the replayed vision and filter errors. Each rate is
+replayed --repeats times (a live replay varies with the load). Beside them the offline evaluation of the same bag (no
+DDS, no wall clock): its speed on one core and on all, whether its estimates are identical in those runs and in one
+beside two CPU-burning processes, and the ceiling the marker search sets on it (OpenCV's plain ArucoDetector, and
+aruco_pose's, over the bag's frames on one core). Prints a table, writes JSON. Without --bag it
 first records one landing of the paper's scenario."""
 from __future__ import annotations
 
@@ -68,7 +68,8 @@ def _offline(bag: Path, runs: Path, hogs: int, one_core: bool) -> dict:
             burner.wait()
     report = json.loads((folder / 'report.json').read_text())
     summary, new = report['summary'], report['summary']['replayed']
-    return {'hogs': hogs, 'one_core': one_core, 'seconds': summary['seconds'], 'x_real_time': summary['faster_than_real_time'],
+    return {'hogs': hogs, 'one_core': one_core, 'seconds': summary['seconds'],
+            'x_real_time': summary['faster_than_real_time'],
             'detections': new['detections'], 'recorded_detections': summary['recorded']['detections'],
             'vision_error_median_m': new['vision_error_m']['horizontal']['median'],
             'filter_rmse_m': new['filter_error_m']['horizontal_rmse'],
@@ -109,6 +110,7 @@ def _detector_floor(bag: Path, pad_file: Path) -> dict:
 
 
 def main(argv=None) -> int:
+    """The bench_replay command."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--bag', type=Path, default=None, help='a recorded landing (default: record one now)')
     parser.add_argument('--rates', type=float, nargs='+', default=[1.0, 2.0, 4.0, 8.0])
@@ -121,7 +123,8 @@ def main(argv=None) -> int:
         runs = Path(tmp)
         bag = args.bag or _land(['--record'], runs, args.domain_id, 'land') / 'bag'
         offline = [_offline(bag, runs, hogs, one_core) for hogs, one_core in ((0, True), (0, False), (2, False))]
-        floor = _detector_floor(bag, args.pad_file or Path(get_package_share_directory('ardrone_sim'), 'pads', 'paper_130mm.yaml'))
+        pad = args.pad_file or Path(get_package_share_directory('ardrone_sim'), 'pads', 'paper_130mm.yaml')
+        floor = _detector_floor(bag, pad)
         rows, total = [], len(args.rates) * args.repeats
         for rate in args.rates:
             for _ in range(args.repeats):

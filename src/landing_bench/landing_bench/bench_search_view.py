@@ -95,6 +95,7 @@ def table(data: dict) -> str:
 
 
 def main(argv=None) -> int:
+    """The bench_search_view command; exit code 2 for an unusable scenario."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--scenario', default=str(Path(get_package_share_directory('ardrone_sim')) / 'sim' /
                                                   'indoor.yaml'))

@@ -109,6 +109,7 @@ def trial(spec: dict) -> dict:
 
 
 def main(argv=None) -> int:
+    """The bench_sim command."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--families', nargs='+', default=['calm', 'indoor', 'gusty'])
     parser.add_argument('--paper-runs', type=int, default=20, help="trials from the paper's start per family")

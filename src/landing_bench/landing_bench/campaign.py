@@ -6,9 +6,9 @@ local worker processes in under a second, and the same code reaches a cluster th
 and its env.sh sourced). A trial is a plain function of picklable arguments that returns a dict; trials that raise
 are kept as failures with their error, never lost.
 
-The summary of a set of trials: success rate with its 95 % Wilson interval, landing error and time percentiles,
-unsafe events and aborts, mean time per phase (per landed trial, so they add up to the mean time); the plots: error histogram, touchdown points over the pad, time per
-phase."""
+The summary of a set of trials: success rate with its 95 % Wilson interval, landing error and time percentiles, unsafe
+events and aborts, mean time per phase (per landed trial, so they add up to the mean time); the plots: error histogram,
+touchdown points over the pad, time per phase."""
 from __future__ import annotations
 
 import json

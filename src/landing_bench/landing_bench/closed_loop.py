@@ -24,6 +24,7 @@ from landing_controller.phases import ControllerConfig, Estimate, LandingControl
 
 @dataclass
 class Scenario:
+    """One closed-loop trial: the start, the room, the sensors' errors and the seed."""
     start: tuple = (-2.3, -1.5, 0.75)
     yaw: float = 0.58                  # rad; the paper's drone faces the pad
     landed_start: bool = False
@@ -46,11 +47,12 @@ class Scenario:
 
 @dataclass
 class Outcome:
+    """How a closed-loop trial ended: landed, error, time, safety, and the phases' times."""
     landed: bool
     error: float | None                # m, touchdown point to the pad centre
     time: float | None                 # s, start to touchdown
     phases: list
-    unsafe: bool                       # touched down more than 0.25 m off, or touched the ground before the land command
+    unsafe: bool                       # touched down over 0.25 m off, or touched the ground before the land command
     aborted: bool
     max_tilt_command: float
     touchdown: tuple | None = None     # m, where it came to rest in landing_pad (x, y)
@@ -84,6 +86,7 @@ def bottom_sees(rel_body: np.ndarray) -> bool:
 
 def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), rate: float = 25.0,
              physics_rate: float = 100.0) -> Outcome:
+    """The controller flying the motion model through the scenario until it lands, aborts or times out."""
     rng = np.random.default_rng(scenario.seed)
     room_rng = np.random.default_rng([scenario.seed, 1])
     gusts = Gusts(scenario.air, room_rng)

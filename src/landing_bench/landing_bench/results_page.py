@@ -38,6 +38,7 @@ class PageError(ValueError):
 
 
 def table_function(bench: str) -> Callable[[dict], str]:
+    """The table function of a benchmark named in a page's block."""
     if bench not in TABLES:
         raise PageError(f'unknown benchmark {bench!r} (known: {", ".join(TABLES)})')
     module, name = TABLES[bench].split(':')
@@ -65,6 +66,7 @@ def render(page: Path) -> tuple[str, list[str]]:
 
 
 def main(argv=None) -> int:
+    """The bench_results command; exit code 1 when --check finds a difference, 2 for a bad block or file."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('page', type=Path, help='the results page (docs/results.md)')
     parser.add_argument('--check', action='store_true', help='only say whether the page is what its JSON gives')

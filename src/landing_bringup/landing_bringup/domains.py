@@ -44,6 +44,7 @@ class Claim:
 
 
 def lock_path(domain_id: int) -> Path:
+    """The lock file that claims a domain on this machine."""
     return Path(tempfile.gettempdir()) / f'ros_landing_domain_{domain_id}.lock'
 
 

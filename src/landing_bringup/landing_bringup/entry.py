@@ -4,6 +4,7 @@ from landing_common.signals import stop_on_signals
 
 
 def land() -> int:
+    """The land executable: stop signals taken on the first line, then the orchestrator."""
     stop = stop_on_signals()
     from .land import main
     return main(stop=stop)

@@ -35,11 +35,13 @@ def report_lines(summary: dict) -> list[str]:
         + ('' if rate is None else f' ({100 * rate:.0f} %)'),
         f'vision error (horizontal): median {_cm(vision)}, p95 {_cm(vision, "p95")}',
         f'filter error (horizontal): median {_cm(filtered)}, max {_cm(filtered, "max")}',
-        'vision latency: ' + ('-' if not latency else f"median {latency['median']:.0f} ms, p95 {latency['p95']:.0f} ms"),
+        'vision latency: ' + ('-' if not latency else
+                              f"median {latency['median']:.0f} ms, p95 {latency['p95']:.0f} ms"),
     ]
 
 
 def main(argv=None) -> int:
+    """The evaluate command; exit code 2 for an unusable bag."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('bag', type=Path)
     parser.add_argument('--runs-dir', default='runs')

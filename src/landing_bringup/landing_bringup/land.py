@@ -52,6 +52,7 @@ def _share(package: str, *parts: str) -> Path:
 
 
 def parse_args(argv):
+    """The orchestrator's command line, checked (a bad combination is a usage error)."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--scenario', default=None,
                         help='simulator scenario YAML (default: config/sim/indoor.yaml, the paper\'s start indoors)')

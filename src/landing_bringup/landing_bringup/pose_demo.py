@@ -65,6 +65,7 @@ def _noisy_attitude(T: np.ndarray, sigma_rad: float, rng: np.random.Generator) -
 
 
 def parse_args(argv):
+    """The pose demo's command line."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--pad-file', default=None, help='landing pad YAML (default: the paper\'s 130 mm marker)')
     parser.add_argument('--params-file', default=None, help='node parameters (default: config/landing.yaml)')
@@ -78,6 +79,7 @@ def parse_args(argv):
 
 
 def main(argv=None) -> int:
+    """The pose_demo command."""
     args = parse_args(argv)
     run_dir = Path(args.runs_dir) / datetime.now().strftime('pose_demo-%Y%m%d-%H%M%S-%f')
     try:

@@ -50,6 +50,7 @@ def commands(args, params: str, pad: str, topics: list[str], run_dir: Path) -> d
 
 
 def run(args, params: str, pad: str, run_dir: Path, env: dict, interrupted: threading.Event) -> int:
+    """A live replay into the two nodes, evaluated into run_dir; the exit code."""
     try:
         with Bag(args.replay) as source:
             topics = [qualified(t) for t in args.topics] if args.topics else [t for t in INPUTS if t in source.topics]

@@ -19,6 +19,7 @@ G = 9.80665
 
 @dataclass
 class PidGains:
+    """Proportional, integral and derivative gains of one axis."""
     kp: float
     ki: float
     kd: float
@@ -46,6 +47,7 @@ class Pid:
 
 @dataclass
 class DroneLimits:
+    """The drone's configured limits the commands are fractions of."""
     euler_angle_max: float = 0.21   # rad
     control_vz_max: float = 0.7     # m/s
     control_yaw: float = 1.75       # rad/s

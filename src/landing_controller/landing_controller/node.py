@@ -31,6 +31,7 @@ COMMANDER_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
 
 
 class LandingControllerNode(Node):
+    """The landing state machine as a node: estimates and drone state in, cmd_vel and phases out."""
     def __init__(self, **kwargs):
         super().__init__('landing_controller', **kwargs)
         config = self._declare_parameters()

@@ -67,6 +67,7 @@ class Estimate:
 
 @dataclass
 class ControllerConfig:
+    """Every tunable of the landing: heights, speeds, gates, timeouts and gains (docs/nodes.md)."""
     approach_altitude: float = 0.75      # m
     search_altitude: float = 1.5         # m
     switch_distance: float = 0.9         # m: horizontal distance at which the bottom camera takes over

@@ -2,9 +2,9 @@
 
 - VisionOnly: the latest vision fix, held; velocity from the last two fixes.
 - PaperScheme (Fattahi Sani & Karimian 2017): a Kalman filter over [x y z vx vy vz] in the marker frame; the IMU's
-  velocities rotated to the ground frame (by yaw: they are levelled already) predict the position, the sonar corrects z, and the
-  vision position replaces the filter's whenever the marker is seen (on arrival: the paper does not model latency).
-  Its yaw comes from the IMU turned by the offset seen at the first fix.
+  velocities rotated to the ground frame (by yaw: they are levelled already) predict the position, the sonar corrects z,
+  and the vision position replaces the filter's whenever the marker is seen (on arrival: the paper does not model
+  latency). Its yaw comes from the IMU turned by the offset seen at the first fix.
 """
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ from .model import Attitude, rotation, wrap
 
 
 class VisionOnly:
+    """The latest vision fix held, as the estimate."""
     name = 'vision alone'
 
     def __init__(self):
@@ -36,6 +37,7 @@ class VisionOnly:
 
 
 class PaperScheme:
+    """The paper's fusion: a Kalman filter on the flow velocity whose position vision replaces."""
     name = 'paper (vision replaces position)'
 
     def __init__(self, velocity_sigma: float = 0.05, sonar_sigma: float = 0.02):

@@ -37,6 +37,7 @@ def flights(count: int):
 
 
 def evaluate(count: int) -> dict:
+    """Each estimator's errors, drift and cost over count generated flights."""
     results = {name: {'position_sq': [], 'velocity_sq': [], 'drift': [], 'seconds': 0.0, 'updates': 0}
                for name in ESTIMATORS}
     for trajectory, duration, config, seed in flights(count):
@@ -61,6 +62,7 @@ def evaluate(count: int) -> dict:
 
 
 def main(argv=None) -> int:
+    """The bench_ekf command."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--flights', type=int, default=10)
     parser.add_argument('--out', default='runs/bench_ekf.json')

@@ -11,9 +11,9 @@ measurement's dimension; after `max_rejections` rejections in a row of one kind 
 covariance widened to it, so a real jump (a moved pad) is not locked out for ever.
 
 The filter starts uninitialised and initialises on the first two vision fixes that agree and have an IMU sample near
-them (the fix's yaw less the IMU's is the yaw offset); until then other measurements are ignored (counted). The drone's attitude for each
-step comes from the IMU sample nearest the step's start; a sample that comes after the filter stepped past it is
-merged in stamp order (a rewind, as for a late measurement) and counted as imu_late.
+them (the fix's yaw less the IMU's is the yaw offset); until then other measurements are ignored (counted). The drone's
+attitude for each step comes from the IMU sample nearest the step's start; a sample that comes after the filter stepped
+past it is merged in stamp order (a rewind, as for a late measurement) and counted as imu_late.
 """
 from __future__ import annotations
 
@@ -32,6 +32,7 @@ from .model import N, O, Attitude
 
 @dataclass
 class FilterConfig:
+    """The filter's noise terms, gates, history and start-up rules."""
     history: float = 1.5                # s of measurements kept for late fusion (a loaded machine delays images)
     accel_noise: float = 0.8            # m/s^2 / sqrt(Hz), acceleration error with the IMU's force
     accel_noise_without_imu: float = 3.0
@@ -60,6 +61,7 @@ class FilterConfig:
 
 @dataclass
 class ImuSample:
+    """One IMU sample: its stamp, the attitude, and the specific force when there is one."""
     t: float
     attitude: Attitude
     force: np.ndarray | None            # specific force in the body frame, m/s^2 (+g on z at rest)

@@ -1,6 +1,6 @@
 """Generated flights with exact truth, and the sensor streams an AR.Drone would give along them: IMU attitude and
-specific force (noise), optical-flow velocity (noise, bias and scale error), sonar (noise), and vision fixes that arrive late, drop
-out and now and then jump. For the filter's tests and benchmark; no ROS here."""
+specific force (noise), optical-flow velocity (noise, bias and scale error), sonar (noise), and vision fixes that arrive
+late, drop out and now and then jump. For the filter's tests and benchmark; no ROS here."""
 from __future__ import annotations
 
 import math
@@ -13,6 +13,7 @@ from .model import G, rotation, wrap
 
 @dataclass
 class SensorConfig:
+    """The generated sensors' rates, noise, biases, dropouts and outliers."""
     imu_rate: float = 200.0
     attitude_sigma: float = 0.003       # rad
     force_sigma: float = 0.15           # m/s^2

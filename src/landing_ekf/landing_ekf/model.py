@@ -8,9 +8,9 @@ it speeds up teach the filter a wrong flow bias), and the flow's scale error s (
 its sonar height: a height error of a few percent scales the horizontal flow by as much, which over a blind metre
 is centimetres the covariance must allow for).
 
-Prediction over dt: the IMU's specific force f, turned into landing_pad by roll, pitch and (IMU yaw + o), minus
-gravity, is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o, b, d and s are random walks. Without
-an accelerometer a = 0 and the velocity noise is larger (constant velocity).
+Prediction over dt: the IMU's specific force f, turned into landing_pad by roll, pitch and (IMU yaw + o), minus gravity,
+is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o, b, d and s are random walks. Without an
+accelerometer a = 0 and the velocity noise is larger (constant velocity).
 
 Measurements: vision gives p - v d (where the drone was d before the stamp) and the pad yaw, i.e.
 o = yaw_vision - yaw_imu; the flow velocity is (1 + s) Rz^T v + (b, 0) horizontally (Rz^T v vertically) in
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-P, V, O, B, D, S = slice(0, 3), slice(3, 6), 6, slice(7, 9), 9, 10
+P, V, O, B, D, S = slice(0, 3), slice(3, 6), 6, slice(7, 9), 9, 10  # noqa: E741 (the state's symbols above)
 N = 11
 G = 9.80665
 
@@ -55,6 +55,7 @@ def rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 
 def wrap(angle: float) -> float:
+    """The angle in [-pi, pi)."""
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
@@ -105,6 +106,7 @@ def velocity_model(x: np.ndarray, att: Attitude) -> tuple[np.ndarray, np.ndarray
 
 
 def sonar_model(x: np.ndarray, att: Attitude) -> tuple[np.ndarray, np.ndarray]:
+    """The sonar's expected range (height over the tilt) and its Jacobian."""
     tilt = math.cos(att.roll) * math.cos(att.pitch)
     H = np.zeros((1, N))
     H[0, 2] = 1.0 / tilt

@@ -28,6 +28,7 @@ from .inputs import FilterInputs, filter_config, odometry_message, parameter_spe
 
 
 class LandingEkfNode(Node):
+    """The filter as a node: vision, IMU, flow and sonar in, landing/odom, /tf and the path out."""
     def __init__(self, **kwargs):
         super().__init__('landing_ekf', **kwargs)
         p = self._declare_parameters()
