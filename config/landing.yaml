@@ -30,7 +30,7 @@ ardrone_driver:
     navdata_full: true            # all options at 200 Hz (false: demo at 15 Hz)
     navdata_rate: 50.0            # Hz: imu, velocity and sonar published at most this often (0: every packet)
     video: true
-    video_codec: 360p             # 360p | 720p (the paper's start needs 720p)
+    video_codec: 720p             # 360p | 720p (the paper's start needs 720p to read the marker from 2.7 m)
     euler_angle_max: 0.21         # rad, tilt of a full roll/pitch command
     control_vz_max: 0.7           # m/s, climb rate of a full gaz command
     control_yaw: 1.75             # rad/s, yaw rate of a full yaw command

@@ -10,7 +10,7 @@ from functools import cache
 from pathlib import Path
 
 import pytest
-from conftest import WORKSPACE
+from conftest import WORKSPACE, installed
 
 DOCS = [WORKSPACE / 'README.md', *sorted((WORKSPACE / 'docs').glob('*.md'))]
 SCRIPTS = {'./run.sh': 'land', './test.sh': None}  # the two commands: run.sh passes its arguments to land
@@ -118,3 +118,12 @@ def test_the_docs_show_commands():
     commands = _commands()
     assert ('README.md', './run.sh') in commands and ('README.md', './test.sh') in commands
     assert len(commands) > 30
+
+
+def test_the_tables_of_the_docs_are_what_their_sources_give():
+    """The benchmarks' tables are their JSON's, the parameter tables the nodes' declarations (docs_tables)."""
+    pages = [str(WORKSPACE / 'docs' / name) for name in ('results.md', 'nodes.md')]
+    done = subprocess.run([installed('landing_bench', 'docs_tables'), *pages, '--check'], capture_output=True,
+                          text=True, timeout=120, cwd=WORKSPACE)
+    assert done.returncode == 0, done.stderr
+    assert (WORKSPACE / 'docs' / 'nodes.md').read_text().count('<!-- parameters ') == 5

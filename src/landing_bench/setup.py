@@ -26,7 +26,7 @@ setup(
             'bench_dds = landing_bench.bench_dds:main',
             'bench_driver = landing_bench.bench_driver:main',
             'bench_search_view = landing_bench.bench_search_view:main',
-            'bench_results = landing_bench.results_page:main',
+            'docs_tables = landing_bench.docs_tables:main',
         ],
     },
 )

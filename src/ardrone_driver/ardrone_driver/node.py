@@ -15,7 +15,6 @@ import time
 
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import Twist, TwistStamped
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
@@ -26,6 +25,7 @@ from sensor_msgs.msg import BatteryState, CameraInfo, Image, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
+from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
 
 from . import conversions
@@ -35,7 +35,7 @@ from .control import Controller
 from .conversions import HOVER, pcmd_from_twist
 from .link import DroneLink
 from .messages import Variances, camera_info_for_image, camera_info_from_yaml, sensor_messages
-from .parameters import CODECS, initial_configs, parameter_specs
+from .parameters import initial_configs, parameter_specs
 from .navdata import Navdata
 from .video import CaptureClock, DecodedFrame
 
@@ -111,17 +111,8 @@ class ArdroneDriver(Node):
     # Parameters ---------------------------------------------------------------------------------------------------
 
     def _declare_parameters(self) -> dict:
-        specs = parameter_specs()
-        values = {}
-        for name, (default, text, bounds) in specs.items():
-            descriptor = ParameterDescriptor(description=text)
-            if bounds is not None and isinstance(default, int) and not isinstance(default, bool):
-                descriptor.integer_range = [IntegerRange(from_value=bounds[0], to_value=bounds[1], step=1)]
-            elif bounds is not None:
-                descriptor.floating_point_range = [FloatingPointRange(from_value=bounds[0], to_value=bounds[1])]
-            values[name] = self.declare_parameter(name, default, descriptor).value
-        if values['video_codec'] not in CODECS:
-            raise ParameterError(f"parameter video_codec: {values['video_codec']!r} is not one of {', '.join(CODECS)}")
+        """Every parameter declared, read-only: the link and the drone's configuration are made from them."""
+        values = NodeParameters(self, parameter_specs()).values
         for name in ('front_calibration', 'bottom_calibration'):
             if values[name] and not os.path.isfile(values[name]):
                 raise ParameterError(f'parameter {name}: no file {values[name]!r}')

@@ -4,17 +4,47 @@ own clock."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 from nav_msgs.msg import Odometry
 from scipy.spatial.transform import Rotation
 
+from landing_common.parameters import Spec, param, specs_of
+
 from .emulator import DroneEmulator, EmulatorConfig
 from .motion import BASE_LINK_HEIGHT
 from .room import Air
 from .scenario import SimScenario, load_scenario
 from .scene import CameraScene, load_camera, load_pad
+
+
+@dataclass
+class SimNodeConfig:
+    """The simulator node's parameters (read-only: the drone's sockets and world are made from them at start)."""
+
+    scenario: str = param('', 'scenario YAML: the start, the room, the sensors, the pad (docs/simulator.md); the node '
+                          'defaults to the installed indoor.yaml')
+    host: str = param('127.0.0.1', 'address the emulated drone listens on')
+    at_port: int = param(5556, "UDP port of AT commands (the drone's 5556; 0: any free port)", low=0, high=65535)
+    navdata_port: int = param(5554, "UDP port of navdata (the drone's 5554; 0: any free port)", low=0, high=65535)
+    video_port: int = param(5555, "TCP port of the video stream (the drone's 5555; 0: any free port)", low=0,
+                            high=65535)
+    real_time_factor: float = param(1.0, 'simulated seconds per wall second (with publish_clock)', low=0.05,
+                                    high=20.0)
+    publish_clock: bool = param(False, 'publish /clock, the simulated time, which every node of the run then '
+                                'follows (use_sim_time); false: the simulation runs on the wall clock')
+
+    def check(self) -> None:
+        """The cross-checks of the fields; ValueError naming the parameter."""
+        if self.real_time_factor != 1.0 and not self.publish_clock:
+            raise ValueError('parameter real_time_factor: needs publish_clock (the nodes would run on the wall clock)')
+
+
+def parameter_specs() -> list[Spec]:
+    """The simulator node's parameters, in declaration order."""
+    return specs_of(SimNodeConfig)
 
 
 def emulator_from_scenario(path: str | Path, host: str = '127.0.0.1', ports: tuple[int, int, int] = (0, 0, 0),

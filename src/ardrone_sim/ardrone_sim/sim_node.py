@@ -9,13 +9,15 @@ from pathlib import Path
 from ament_index_python.packages import get_package_share_directory
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
+from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
+from landing_common.parameters import build, specs_of
 
-from .build import emulator_from_scenario, truth_message
+from .build import SimNodeConfig, emulator_from_scenario, truth_message
 from .scenario import ScenarioError
 
 CLOCK_PERIOD = 0.01  # s of wall time between /clock messages (the nodes' time resolution at real time)
@@ -26,21 +28,10 @@ class SimNode(Node):
     def __init__(self, **kwargs):
         super().__init__('ardrone_sim', **kwargs)
         share = Path(get_package_share_directory('ardrone_sim'))
-        path = self._parameter('scenario', str(share / 'sim' / 'indoor.yaml'),
-                               'scenario YAML: the start, the room, the sensors, the pad (docs/simulator.md)')
-        host = self._parameter('host', '127.0.0.1', 'address the emulated drone listens on')
-        ports = [self._parameter(name, default, text) for name, default, text in (
-            ('at_port', 5556, 'UDP port of AT commands (the drone\'s 5556)'),
-            ('navdata_port', 5554, 'UDP port of navdata (the drone\'s 5554)'),
-            ('video_port', 5555, 'TCP port of the video stream (the drone\'s 5555)'))]
-        rate = self._parameter('real_time_factor', 1.0, 'simulated seconds per wall second (0.05-20)')
-        self._publishes_clock = self._parameter(
-            'publish_clock', False, 'publish /clock, the simulated time, which every node of the run then follows '
-                                    '(use_sim_time); false: the simulation runs on the wall clock')
-        if not 0.05 <= rate <= 20.0:
-            raise ValueError(f'parameter real_time_factor: {rate} is outside 0.05..20')
-        if rate != 1.0 and not self._publishes_clock:
-            raise ValueError('parameter real_time_factor: needs publish_clock (the nodes would run on the wall clock)')
+        specs = specs_of(SimNodeConfig, scenario=str(share / 'sim' / 'indoor.yaml'))
+        c = build(SimNodeConfig, NodeParameters(self, specs, check=lambda values: build(SimNodeConfig, values)).values)
+        path, host, ports, rate = c.scenario, c.host, (c.at_port, c.navdata_port, c.video_port), c.real_time_factor
+        self._publishes_clock = c.publish_clock
         try:
             self.emulator = emulator_from_scenario(path, host, tuple(ports), rate)
         except ScenarioError as exc:
@@ -75,9 +66,6 @@ class SimNode(Node):
                                       f'{self.emulator.last_frame_error}')
             self._frame_errors = errors
 
-    def _parameter(self, name: str, default, description: str):
-        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
-
     def destroy_node(self):
         self.emulator.stop()
         stats = self.emulator.stats
@@ -89,4 +77,4 @@ class SimNode(Node):
 
 def main(args=None, stop=None) -> int:
     """Run the node until Ctrl-C or SIGTERM (stop, when the entry point took them before the imports)."""
-    return run_node('ardrone_sim', SimNode, (ValueError, OSError), args, stop)
+    return run_node('ardrone_sim', SimNode, (ValueError, OSError, ParameterException), args, stop)

@@ -8,7 +8,6 @@ import cv2
 import numpy as np
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -16,11 +15,13 @@ from sensor_msgs.msg import CameraInfo, Image, Imu
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
+from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
+from landing_common.parameters import specs_of
 
 from .display import mount_transforms, pad_markers
 from .frames import quaternion_xyzw
-from .stream import PARAMETERS, ImageStream, ParameterError
+from .stream import ImageStream, ParameterError, PoseConfig
 
 
 class ArucoPoseNode(Node):
@@ -54,15 +55,11 @@ class ArucoPoseNode(Node):
         self.get_logger().info(f'pad {p["pad_file"]}: {pad.dictionary}, markers {[m.id for m in pad.markers]}')
 
     def _declare_parameters(self) -> dict:
+        """Every parameter declared (refinement, tracking, noise and the IMU's use live; the rest read-only)."""
         default_pad = os.path.join(get_package_share_directory('aruco_pose'), 'pads', 'paper_130mm.yaml')
-        specs = dict(PARAMETERS, pad_file=(default_pad, PARAMETERS['pad_file'][1], None))
-        values = {}
-        for name, (default, text, bounds) in specs.items():
-            descriptor = ParameterDescriptor(description=text)
-            if bounds is not None:
-                descriptor.floating_point_range = [FloatingPointRange(from_value=bounds[0], to_value=bounds[1])]
-            values[name] = self.declare_parameter(name, default, descriptor).value
-        return values
+        self.parameters = NodeParameters(self, specs_of(PoseConfig, pad_file=default_pad),
+                                         on_change=lambda values: self.stream.reconfigure(values))
+        return self.parameters.values
 
     def _publish_latched(self, base_frame: str) -> None:
         """The camera mountings and the pad, once: late joiners (RViz, a recorder) get them from the publisher, as

@@ -4,9 +4,12 @@ feeds it a bag's, in the bag's order. Messages are taken by their standard field
 from __future__ import annotations
 
 from collections import Counter, deque
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+
+from landing_common.parameters import Spec, param, problems, specs_of
 
 from .camera import CameraModel
 from .detector import REFINEMENTS
@@ -21,26 +24,48 @@ class ParameterError(ValueError):
     """A parameter aruco_pose cannot start with; the message names it."""
 
 
-PARAMETERS = {  # name: (default, description, range); pad_file's default is the installed paper pad (the node's)
-    'pad_file': ('', 'landing pad YAML (dictionary and markers)', None),
-    'corner_refinement': ('edges', 'edges, none, subpix, contour or apriltag', None),
-    'tracking': (True, 'search a window around the last detection first', None),
-    'track_margin': (0.6, 'tracking window margin, as a fraction of the markers\' extent', (0.05, 5.0)),
-    'corner_sigma_px': (0.3, 'corner noise floor for the covariance, px', (0.01, 20.0)),
-    'use_imu': (True, 'use roll and pitch from ardrone/imu to fix the marker\'s tilt', None),
-    'imu_tilt_sigma_deg': (0.5, 'attitude prior standard deviation, deg', (0.01, 30.0)),
-    'imu_max_age': (0.1, 'largest gap between image and IMU stamps to use the IMU, s', (0.001, 5.0)),
-    'imu_wait': (0.2, 'longest an image waits for IMU samples up to its stamp (a busy node takes them late), s',
-                 (0.0, 2.0)),
-    'pad_frame': ('landing_pad', 'frame of the published pose', None),
-    'base_frame': ('base_link', 'the drone\'s body frame, parent of the camera mountings on /tf_static', None),
-    'front_camera_frame': ('ardrone_front_optical', 'frame_id of front camera images', None),
-    'bottom_camera_frame': ('ardrone_bottom_optical', 'frame_id of bottom camera images', None),
-    'front_camera_xyz': (list(FRONT_CAMERA_MOUNT[0]), 'front optical frame in base_link, m', None),
-    'front_camera_rpy': (list(FRONT_CAMERA_MOUNT[1]), 'front optical frame in base_link, rad', None),
-    'bottom_camera_xyz': (list(BOTTOM_CAMERA_MOUNT[0]), 'bottom optical frame in base_link, m', None),
-    'bottom_camera_rpy': (list(BOTTOM_CAMERA_MOUNT[1]), 'bottom optical frame in base_link, rad', None),
-}
+@dataclass
+class PoseConfig:
+    """aruco_pose's parameters, the one source of each default, unit, range and meaning; the ones that apply to the
+    next image are live (`ros2 param set`), the pad, frames and mountings read-only."""
+
+    pad_file: str = param('', 'landing pad YAML (dictionary and markers); the node defaults to the installed paper '
+                          'pad')
+    corner_refinement: str = param('edges', 'how marker corners are refined', choices=tuple(REFINEMENTS), live=True)
+    tracking: bool = param(True, 'search a window around the last detection first', live=True)
+    track_margin: float = param(0.6, "tracking window margin, as a fraction of the markers' extent", low=0.05,
+                                high=5.0, live=True)
+    corner_sigma_px: float = param(0.3, 'corner noise floor of the covariance', unit='px', low=0.01, high=20.0,
+                                   live=True)
+    use_imu: bool = param(True, "use roll and pitch from ardrone/imu to fix the marker's tilt", live=True)
+    imu_tilt_sigma_deg: float = param(0.5, 'how much to trust the IMU: its attitude prior\'s standard deviation',
+                                      unit='deg', low=0.01, high=30.0, live=True)
+    imu_max_age: float = param(0.1, 'largest gap between an image and the IMU sample used for it', unit='s',
+                               low=0.001, high=5.0, live=True)
+    imu_wait: float = param(0.2, 'longest an image waits for IMU samples up to its stamp (a busy node takes them '
+                            'late; without the tilt prior a far marker\'s pose can come out mirrored)', unit='s',
+                            low=0.0, high=2.0, live=True)
+    pad_frame: str = param('landing_pad', 'frame of the published pose')
+    base_frame: str = param('base_link', "the drone's body frame, parent of the camera mountings on /tf_static")
+    front_camera_frame: str = param('ardrone_front_optical', 'frame_id of front camera images')
+    bottom_camera_frame: str = param('ardrone_bottom_optical', 'frame_id of bottom camera images')
+    front_camera_xyz: list = param(list(FRONT_CAMERA_MOUNT[0]), 'front optical frame in base_link', unit='m')
+    front_camera_rpy: list = param(list(FRONT_CAMERA_MOUNT[1]), 'front optical frame in base_link', unit='rad')
+    bottom_camera_xyz: list = param(list(BOTTOM_CAMERA_MOUNT[0]), 'bottom optical frame in base_link', unit='m')
+    bottom_camera_rpy: list = param(list(BOTTOM_CAMERA_MOUNT[1]), 'bottom optical frame in base_link', unit='rad')
+
+
+PARAMETERS = specs_of(PoseConfig)
+
+
+def parameter_specs() -> list[Spec]:
+    """aruco_pose's parameters, in declaration order."""
+    return PARAMETERS
+
+
+def _estimator(pad, p: dict) -> PadPoseEstimator:
+    solver = SolverConfig(p['corner_sigma_px'], np.radians(p['imu_tilt_sigma_deg']))
+    return PadPoseEstimator(pad, p['corner_refinement'], p['tracking'], solver, track_margin=p['track_margin'])
 
 
 def stamp_ns(header) -> int:
@@ -72,17 +97,22 @@ class ImageStream:
             pad = load_pad(p['pad_file'])
         except PadError as exc:
             raise ParameterError(f'parameter pad_file: {exc}') from exc
-        if p['corner_refinement'] not in REFINEMENTS:
-            raise ParameterError(f"parameter corner_refinement: {p['corner_refinement']!r} is not one of "
-                                 f"{', '.join(REFINEMENTS)}")
+        for problem in problems(PARAMETERS, p):
+            raise ParameterError(problem)
         for name in ('front_camera_xyz', 'front_camera_rpy', 'bottom_camera_xyz', 'bottom_camera_rpy'):
             if len(p[name]) != 3 or not np.all(np.isfinite(p[name])):
                 raise ParameterError(f'parameter {name}: expected 3 finite numbers, got {list(p[name])}')
-        solver = SolverConfig(p['corner_sigma_px'], np.radians(p['imu_tilt_sigma_deg']))
-        estimator = PadPoseEstimator(pad, p['corner_refinement'], p['tracking'], solver, track_margin=p['track_margin'])
         mounts = {p['front_camera_frame']: transform(p['front_camera_xyz'], p['front_camera_rpy']),
                   p['bottom_camera_frame']: transform(p['bottom_camera_xyz'], p['bottom_camera_rpy'])}
-        return cls(estimator, mounts, p['use_imu'], p['imu_max_age'], warn, p['imu_wait'])
+        return cls(_estimator(pad, p), mounts, p['use_imu'], p['imu_max_age'], warn, p['imu_wait'])
+
+    def reconfigure(self, p: dict) -> None:
+        """The live parameters changed (refinement, tracking, noise, IMU use): the next image is analysed with them;
+        the pad, frames and mountings stay (they are read-only)."""
+        for problem in problems(PARAMETERS, p):
+            raise ParameterError(problem)
+        self.estimator = _estimator(self.estimator.pad, p)
+        self.use_imu, self.imu_max_age, self.imu_wait = p['use_imu'], p['imu_max_age'], p['imu_wait']
 
     def camera_info(self, msg) -> None:
         try:

@@ -9,6 +9,7 @@ from ardrone_sim.render import PadRenderer
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from scipy.spatial.transform import Rotation
 from render_helpers import camera, drone_frame
@@ -199,10 +200,34 @@ def test_an_image_at_another_resolution_than_its_camera_info_is_scaled_to_it(gra
     ([Parameter('front_camera_xyz', value=[0.1, 0.2])], 'front_camera_xyz'),
 ])
 def test_bad_parameters_stop_the_node_naming_them(context, overrides, name):
-    with pytest.raises(ParameterError, match=f'parameter {name}'):
+    with pytest.raises((ParameterError, rclpy.exceptions.ParameterException), match=f'parameter {name}'):
         ArucoPoseNode(context=context, parameter_overrides=overrides)
 
 
 def test_out_of_range_parameter_is_refused(context):
     with pytest.raises(rclpy.exceptions.InvalidParameterValueException, match='corner_sigma_px'):
         ArucoPoseNode(context=context, parameter_overrides=[Parameter('corner_sigma_px', value=-1.0)])
+
+
+def test_the_refinement_changes_in_flight_and_the_pad_cannot(graph):
+    """`ros2 param set /aruco_pose corner_refinement subpix` applies to the next image; an unknown refinement and
+    the read-only pad are refused with the reason, and nothing changes."""
+    node, peer = graph
+    client = AsyncParameterClient(peer, 'aruco_pose')
+    assert client.wait_for_services(timeout_sec=5)
+
+    def set_(name, value):
+        future = client.set_parameters([Parameter(name, value=value)])
+        assert _wait(future.done)
+        result = future.result().results[0]
+        return result.successful, result.reason
+
+    assert set_('corner_refinement', 'subpix') == (True, '')
+    assert node.stream.estimator.detector.refinement == 'subpix'
+    assert set_('imu_wait', 0.05) == (True, '') and node.stream.imu_wait == 0.05
+    ok, reason = set_('corner_refinement', 'magic')
+    assert not ok and 'is not one of' in reason
+    ok, reason = set_('pad_file', '/elsewhere/pad.yaml')
+    assert not ok and 'read-only' in reason
+    assert node.stream.estimator.detector.refinement == 'subpix' and node.get_parameter('pad_file').value.endswith(
+        'paper_130mm.yaml')

@@ -18,7 +18,7 @@ def _stamped(msg, t: float):
 @pytest.fixture
 def parts(config_dir):
     """A stream with the bottom camera's calibration, and makers of a rendered image and its IMU sample at t."""
-    params = {name: default for name, (default, _, _) in PARAMETERS.items()}
+    params = {spec.name: spec.default for spec in PARAMETERS}
     params['pad_file'] = str(config_dir / 'pads' / 'paper_130mm.yaml')
     stream = ImageStream.from_parameters(params)
     cam = camera(config_dir, 'bottom')

@@ -45,6 +45,16 @@ from .processes import ProcessGroup, executable, free_ports, graph_environment, 
 # Left out of --record: the per-camera copies of ardrone/image_raw (the same frames again), the debug image, and the
 # simulator's /clock (a player of the bag publishes its own).
 RECORD_EXCLUDE = ('^/ardrone/(front|bottom)/', '^/aruco_pose/debug_image$', '^/clock$')
+# What land sets on the command line over the parameters file, and why: nothing else (a test holds it), so the file
+# is what the nodes run with.
+OVERRIDES = {
+    'ardrone_driver': {'drone_ip': 'the drone asked for, or the simulated one on 127.0.0.1',
+                       **{port: "the simulated drone's free ports"
+                          for port in ('at_port', 'navdata_port', 'video_port', 'navdata_local_port')},
+                       'commander_only': 'only the controller started here flies the drone'},
+    'aruco_pose': {'pad_file': "the scenario's pad"},
+    'landing_ekf': {}, 'landing_controller': {},
+}
 
 
 def _share(package: str, *parts: str) -> Path:
@@ -348,8 +358,7 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
                   '-p', f'video_port:={video}', '-p', f'navdata_local_port:={local}']
         pad = scenario_pad(scenario)
     # One commander: the driver obeys the controller started here, and no stray cmd_vel on the domain.
-    commands['driver'] = [executable('ardrone_driver', 'ardrone_driver'), *ros, *driver, '-p', 'video_codec:=720p',
-                          '-p', 'commander_only:=true']
+    commands['driver'] = [executable('ardrone_driver', 'ardrone_driver'), *ros, *driver, '-p', 'commander_only:=true']
     commands['aruco_pose'] = [executable('aruco_pose', 'aruco_pose_node'), *ros] + (
         ['-p', f'pad_file:={pad}'] if pad else [])
     commands['landing_ekf'] = [executable('landing_ekf', 'landing_ekf_node'), *ros]

@@ -73,7 +73,7 @@ class Lockstep:
         self.emulator = emulator_from_scenario(scenario)
         self.emulator.clock = lambda: self.t
         self.emulator.last_command_time = 0.0
-        p = self.driver = node_parameters(params_file, 'ardrone_driver', driver_specs(), video_codec='720p')
+        p = self.driver = node_parameters(params_file, 'ardrone_driver', driver_specs())
         ids = session_ids()
         self.link = Controller(ids, p['command_timeout'], p['navdata_timeout'], initial_configs=initial_configs(p, ids))
         self.variances = Variances(p['orientation_variance'], p['angular_velocity_variance'],

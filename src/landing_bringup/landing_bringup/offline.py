@@ -12,31 +12,29 @@ from aruco_pose.stream import PARAMETERS as ARUCO_PARAMETERS
 from aruco_pose.stream import ImageStream, ParameterError, stamp_ns
 from landing_bag.bagfile import TYPESTORE, Bag, decode
 from landing_bag.evaluation import IMAGES, add_message, empty_series
+from landing_common.parameters import Spec, problems, unknown
 from landing_ekf.inputs import FilterInputs, filter_config, parameter_specs
 
 CAMERA_INFO = '/ardrone/camera_info'
 HANDLED = {IMAGES, CAMERA_INFO, '/ardrone/imu', '/ardrone/velocity', '/ardrone/sonar'}
 
 
-def node_parameters(params_file: str | Path, node: str, specs: dict, **overrides) -> dict:
+def node_parameters(params_file: str | Path, node: str, specs: list[Spec], **overrides) -> dict:
     """A node's parameters: the defaults of specs, then the file's `node: ros__parameters`, then overrides; a name
-    the node does not have, or a number out of its range, is a ParameterError naming it."""
+    the node does not have, or a value that does not fit it (type, range, choices), is a ParameterError naming it."""
     try:
         data = yaml.safe_load(Path(params_file).read_text()) or {}
     except (OSError, yaml.YAMLError) as exc:
         raise ParameterError(f'parameters file {params_file}: {exc}') from exc
     given = dict((data.get(node) or {}).get('ros__parameters') or {}, **overrides)
-    values = {name: default for name, (default, _, _) in specs.items()}
-    for name, value in given.items():
-        if name == 'use_sim_time':
-            continue
-        if name not in specs:
-            raise ParameterError(f'parameter {name}: {node} has no such parameter ({params_file})')
-        bounds = specs[name][2]
-        if bounds is not None and not bounds[0] <= value <= bounds[1]:
-            raise ParameterError(f'parameter {name}: {value} is outside {bounds[0]}..{bounds[1]} ({params_file})')
-        values[name] = value
-    return values
+    given.pop('use_sim_time', None)
+    strangers = unknown(given, specs)
+    if strangers:
+        raise ParameterError(f'parameter {strangers[0]}: {node} has no such parameter ({params_file})')
+    found = problems(specs, given)
+    if found:
+        raise ParameterError(f'{found[0]} ({params_file})')
+    return {**{s.name: s.default for s in specs}, **given}
 
 
 class Cores:

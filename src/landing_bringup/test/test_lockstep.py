@@ -58,4 +58,4 @@ def test_land_lockstep_writes_the_run_folder_and_refuses_a_real_drone(tmp_path, 
     bad = tmp_path / 'bad.yaml'
     bad.write_text('landing_controller:\n  ros__parameters:\n    kp: 99.0\n')
     assert land(['--lockstep', '--params-file', str(bad), '--runs-dir', str(tmp_path)]) == 2
-    assert 'parameter kp: 99.0 is outside 0.0..20.0' in capsys.readouterr().err
+    assert 'parameter kp: 99.0 is outside 0.0-20.0' in capsys.readouterr().err

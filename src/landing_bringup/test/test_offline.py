@@ -17,13 +17,16 @@ def _file(tmp_path, text):
 def test_the_file_overrides_the_defaults_and_use_sim_time_is_ignored(tmp_path):
     path = _file(tmp_path, 'landing_ekf:\n  ros__parameters:\n    rate: 25.0\n    use_sim_time: true\n')
     values = node_parameters(path, 'landing_ekf', parameter_specs())
-    assert values['rate'] == 25.0 and values['history'] == parameter_specs()['history'][0]
+    history = next(spec.default for spec in parameter_specs() if spec.name == 'history')
+    assert values['rate'] == 25.0 and values['history'] == history
     assert node_parameters(path, 'aruco_pose', PARAMETERS, pad_file='pad.yaml')['pad_file'] == 'pad.yaml'
 
 
 @pytest.mark.parametrize('text, said', [
     ('aruco_pose:\n  ros__parameters:\n    trackin: false\n', 'parameter trackin: aruco_pose has no such parameter'),
-    ('aruco_pose:\n  ros__parameters:\n    track_margin: 9.0\n', 'parameter track_margin: 9.0 is outside 0.05..5.0'),
+    ('aruco_pose:\n  ros__parameters:\n    track_margin: 9.0\n', 'parameter track_margin: 9.0 is outside 0.05-5.0'),
+    ('aruco_pose:\n  ros__parameters:\n    corner_refinement: magic\n', 'corner_refinement: .magic. is not one of'),
+    ('aruco_pose:\n  ros__parameters:\n    tracking: 3\n', 'parameter tracking: 3 is not true or false'),
     ('aruco_pose: [1\n', 'parameters file'),
 ])
 def test_an_unknown_or_out_of_range_parameter_is_refused_with_its_name(tmp_path, text, said):

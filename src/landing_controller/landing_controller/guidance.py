@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from landing_common.parameters import param
+
 G = 9.80665
 
 
@@ -47,11 +49,16 @@ class Pid:
 
 @dataclass
 class DroneLimits:
-    """The drone's configured limits the commands are fractions of."""
-    euler_angle_max: float = 0.21   # rad
-    control_vz_max: float = 0.7     # m/s
-    control_yaw: float = 1.75       # rad/s
-    c1: float = 0.58                # 1/s, the speed response of the drone's model
+    """The drone's configured limits the commands are fractions of (read-only: they must be the driver's)."""
+
+    euler_angle_max: float = param(0.21, "the drone's largest tilt, which a roll or pitch command of 1 asks for",
+                                   unit='rad', low=0.05, high=0.52)
+    control_vz_max: float = param(0.7, "the drone's largest climb rate, which a gaz of 1 asks for", unit='m/s',
+                                  low=0.2, high=2.0)
+    control_yaw: float = param(1.75, "the drone's largest turn rate, which a yaw command of 1 asks for",
+                               unit='rad/s', low=0.7, high=6.11)
+    c1: float = param(0.58, "the speed response of the drone's model (dv/dt = c1 (c2 sin(tilt) - v))", unit='1/s',
+                      low=0.1, high=5.0)
 
 
 @dataclass(frozen=True)

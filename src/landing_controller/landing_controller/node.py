@@ -8,7 +8,6 @@ import math
 import numpy as np
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
@@ -17,6 +16,7 @@ from sensor_msgs.msg import BatteryState, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
+from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
 
 from .readings import altitude_of, estimate_from_odometry, flow_of, heading_of
@@ -60,23 +60,12 @@ class LandingControllerNode(Node):
         self.camera_requests: list[bool] = []
 
     def _declare_parameters(self) -> ControllerConfig:
-        values = {name: self._declare(name, default, text, bounds)
-                  for name, (default, text, bounds) in parameter_specs().items()}
-        try:
-            return controller_config(values)
-        except ValueError as exc:
-            raise ParameterException(str(exc), []) from exc
+        """Every parameter declared (the gains and thresholds live, the rate and the drone's limits read-only)."""
+        self.parameters = NodeParameters(self, parameter_specs(), on_change=self._reconfigure, check=controller_config)
+        return controller_config(self.parameters.values)
 
-    def _declare(self, name, default, text, bounds):
-        descriptor = ParameterDescriptor(description=text)
-        if isinstance(default, bool) or bounds is None:
-            pass
-        elif isinstance(default, int):
-            descriptor.integer_range = [IntegerRange(from_value=bounds[0], to_value=bounds[1], step=1)]
-        else:
-            descriptor.floating_point_range = [FloatingPointRange(from_value=float(bounds[0]),
-                                                                  to_value=float(bounds[1]))]
-        return self.declare_parameter(name, default, descriptor).value
+    def _reconfigure(self, values: dict) -> None:
+        self.controller.reconfigure(controller_config(values))
 
     def on_odom(self, msg: Odometry) -> None:
         estimate = estimate_from_odometry(msg)

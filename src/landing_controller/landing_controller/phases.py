@@ -51,6 +51,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from landing_common.parameters import param
+
 from .guidance import HOVER, Command, DroneLimits, Pid, PidGains, RateLimiter, to_command
 
 
@@ -67,92 +69,161 @@ class Estimate:
 
 @dataclass
 class ControllerConfig:
-    """Every tunable of the landing: heights, speeds, gates, timeouts and gains (docs/nodes.md)."""
-    approach_altitude: float = 0.75      # m
-    search_altitude: float = 1.5         # m
-    switch_distance: float = 0.9         # m: horizontal distance at which the bottom camera takes over
-    acceptance_radius: float = 0.08      # m: descend only inside
-    retreat_radius: float = 0.25         # m: climb back to align outside
-    still_speed: float = 0.12            # m/s: descend only slower than this
-    still_time: float = 0.4              # s
-    descent_rate: float = 0.5            # m/s at zero error
-    cutoff_height: float = 0.34          # m: the touchdown gate, where the bottom camera still has the whole marker
-    final_descent_rate: float = 0.6      # m/s through it and down, holding the position on the filter
-    vz_response: float = 0.8             # s: time constant of the drone's climb rate (protocol reference: 0.7-1.25)
-    response_lag: float = 0.12           # s: the drone's tilt follows its command (protocol reference: 0.1-0.14)
-    land_height: float = 0.09            # m: the land command below (the skids a few centimetres up)
-    land_lead: float = 0.15              # s: the height is led by the descent over this (the command's way to the
-                                         # drone, and the dead-reckoned height below the sonar's 0.2 m)
-    touchdown_radius: float = 0.02       # m: the land command only when the manoeuvre will end this close
-    touchdown_speed: float = 0.03        # m/s: and the drone is slower than this
-    touchdown_lead: float = 0.3          # s: the land manoeuvre carries the velocity on about this long
-    touchdown_sigma: float = 0.02        # m: and the estimate had a fix just now (a fix gives under 0.015)
-    centre_timeout: float = 5.0          # s at the cut-off height without passing the gate: a retry
-    approach_speed: float = 0.9          # m/s, largest horizontal speed asked for
-    switch_speed: float = 0.3            # m/s, largest speed at the switch distance (the blind stretch)
-    front_view_down: float = 0.35        # rad below the front camera's axis where its view ends, the drone level
-                                         # (the calibration's 21.5 degrees, less 1.5 for the marker's size); the
-                                         # pitch the last command asked for tilts it
-    front_view_side: float = 0.45        # rad to each side (the calibration's 29 degrees, less 3)
-    dropout_time: float = 3.0            # s a marker lost inside the front view is waited for, flying on
-    slow_distance: float = 1.0           # m before the switch distance over which the approach slows down
-    kp: float = 12.0                     # m/s^2 per m: stiff, so a gust of 0.1 m/s^2 moves the drone under 1 cm
-                                         # (16 was better still, until the odometry came 100 ms later)
-    ki: float = 8.0                      # m/s^2 per m s: the steady wind is trimmed out within a second or two
-    kd: float = 5.0                      # m/s^2 per m/s, on the measured velocity (damping about 0.7)
-    integral_limit: float = 0.8          # m/s^2 of the integral's contribution
-    transit_kp: float = 1.4              # the gains away from the pad (approach, relocation, the blind stretch)
-    transit_ki: float = 0.15
-    transit_kd: float = 1.7
-    integral_zone: float = 0.3           # m: the integral trims the hover near its target, not the transit to it
-    max_accel: float = 1.5               # m/s^2
-    kp_z: float = 1.2
-    kp_yaw: float = 1.5
-    align_yaw: bool = True
-    search_yaw_rate: float = 1.0         # rad/s, turning with the front camera, in steps:
-    search_step_time: float = 0.6        # s of turning (34 degrees at 1 rad/s, well inside the 58 degree view)
-    search_pause_time: float = 0.5       # s of looking still after each step (12 ms of exposure blur a turn)
-    search_look_time: float = 1.0        # s of looking ahead with the front camera before anything else
-    search_wide_altitude: float = 2.8    # m: then the bottom camera from here (footprint about 1.2 m round)
-    search_wide_yaw_rate: float = 1.0    # rad/s, turning there in the same steps
-    search_brake: float = 1.5            # 1/s: braking on the flow velocity while searching
-    search_hold_kp: float = 1.0          # 1/s^2: pulling back to where the search began (damped by search_brake)
-    search_hold_reach: float = 1.0       # m: the pull grows no further than this far off (no dash back)
-    search_climb_time: float = 2.5       # s to reach the next search height
-    # Front-camera heights, far band first (on the way down from the wide look). The indoor camera (blur, gain,
-    # noise, 1.5 Mbit/s) reads the marker only about 10-15 degrees below the horizon: higher, the pad is under the
-    # view (it ends about 18 degrees down); lower, the marker is too foreshortened to decode.
-    search_far_altitude: float = 0.75    # m: pads about 2.5-4 m away
-    search_mid_altitude: float = 0.5     # m: pads about 1.6-2.5 m away
-    search_low_altitude: float = 0.3     # m: pads about 1.2-1.8 m away (nearer ones: the wide look down)
-    search_kp_z: float = 0.6             # 1/s: height gain while searching (no overshoot on the way down from high)
-    sigma_known: float = 0.15            # m: the pad is known when the position sigma is below this
-    descend_sigma_max: float = 0.04      # m: never descend on a vaguer estimate
-    lost_sigma: float = 0.08             # m: the marker counts as lost above this
-    lost_hold: float = 1.0               # s
-    unseen_sigma: float = 0.03           # m: above this the filter has had no fix for a while (a fix gives <0.01)
-    bottom_view: float = 0.15            # m of footprint radius per m of height where the bottom camera sees a pad
-    view_ahead: float = 0.055            # m per m of height: the bottom image's centre lies ahead of the camera
-    blind_time: float = 4.0              # s: align flies to the pad on dead reckoning this long at most (the
-                                         # switch distance at switch_speed is 3 s)
-    relocate_step: float = 0.25          # m: how much each relocation square grows
-    relocate_look_time: float = 8.0      # s of the relocation's climb to search_wide_altitude, looking down and
-                                         # turning in steps (half a turn: the footprint's short side behind)
-    relocate_leg_time: float = 2.5       # s per corner of the relocation squares
-    max_retries: int = 3
-    estimate_timeout: float = 0.3        # s
-    takeoff_timeout: float = 10.0
-    search_timeout: float = 90.0          # s: the look, the wide look and three front turns take about 62 s
-    approach_timeout: float = 30.0
-    align_timeout: float = 20.0
-    relocate_timeout: float = 30.0       # the look and two squares and most of a third
-    descend_timeout: float = 20.0
-    touchdown_timeout: float = 6.0
-    battery_min: float = 0.15            # fraction: below, land now
-    geofence: float = 5.0                # m: farther than this from the pad (by the estimate) -> abort
-    failsafe: str = 'land'               # land (in place) or hover
-    command_rate_limit: float = 4.0      # command fraction per second
+    """Every tunable of the landing, each a parameter of landing_controller (its unit, range and meaning here, in
+    one place; docs/nodes.md's table is written from it). All of them apply in flight (`ros2 param set`)."""
+
+    approach_altitude: float = param(0.75, 'height of the approach, flown to a point above the pad', unit='m',
+                                     low=0.3, high=3.0, live=True)
+    search_altitude: float = param(1.5, "height of the relocation's expanding squares", unit='m', low=0.3,
+                                   high=5.0, live=True)
+    switch_distance: float = param(0.9, 'horizontal distance from the pad at which the bottom camera takes over',
+                                   unit='m', low=0.1, high=5.0, live=True)
+    acceptance_radius: float = param(0.08, 'the descent starts only this close to the pad', unit='m', low=0.01,
+                                     high=1.0, live=True)
+    retreat_radius: float = param(0.25, 'farther than this in the descent, back to align (above acceptance_radius)',
+                                  unit='m', low=0.02, high=2.0, live=True)
+    still_speed: float = param(0.12, 'the descent starts only slower than this', unit='m/s', low=0.01, high=1.0,
+                               live=True)
+    still_time: float = param(0.4, 'and only after this long inside acceptance_radius and still', unit='s', low=0.0,
+                              high=10.0, live=True)
+    descent_rate: float = param(0.5, 'descent rate over the pad at zero error', unit='m/s', low=0.05, high=1.5,
+                                live=True)
+    cutoff_height: float = param(0.34, 'the touchdown gate: the lowest height where the bottom camera still has the '
+                                 'whole marker', unit='m', low=0.05, high=1.0, live=True)
+    final_descent_rate: float = param(0.6, 'descent rate through the gate and down, holding the position on the '
+                                      'filter', unit='m/s', low=0.05, high=1.5, live=True)
+    vz_response: float = param(0.8, "time constant of the drone's climb rate (protocol reference: 0.7-1.25)",
+                               unit='s', low=0.05, high=5.0, live=True)
+    response_lag: float = param(0.12, "how long the drone's tilt takes to follow its command (protocol reference: "
+                                '0.1-0.14)', unit='s', low=0.0, high=1.0, live=True)
+    land_height: float = param(0.09, 'the land command goes below this height (the skids a few centimetres up)',
+                               unit='m', low=0.0, high=1.0, live=True)
+    land_lead: float = param(0.15, "the height is led by the descent over this: the command's way to the drone, and "
+                             "the dead-reckoned height below the sonar's 0.2 m", unit='s', low=0.0, high=1.0,
+                             live=True)
+    touchdown_radius: float = param(0.02, "the gate passes only when the landing manoeuvre will end this close to "
+                                    'the hold point', unit='m', low=0.005, high=0.5, live=True)
+    touchdown_speed: float = param(0.03, 'and the drone is slower than this', unit='m/s', low=0.005, high=1.0,
+                                   live=True)
+    touchdown_lead: float = param(0.3, 'the landing manoeuvre carries the velocity on about this long', unit='s',
+                                  low=0.0, high=2.0, live=True)
+    touchdown_sigma: float = param(0.02, 'and the estimate had a fix just now (a fix gives under 0.015)', unit='m',
+                                   low=0.001, high=1.0, live=True)
+    centre_timeout: float = param(5.0, 'this long at the cut-off height without passing the gate is a retry',
+                                  unit='s', low=0.5, high=60.0, live=True)
+    approach_speed: float = param(0.9, 'largest horizontal speed asked for', unit='m/s', low=0.1, high=3.0,
+                                  live=True)
+    switch_speed: float = param(0.3, 'largest speed at the switch distance and in align (the blind stretch)',
+                                unit='m/s', low=0.05, high=3.0, live=True)
+    front_view_down: float = param(0.35, "below the front camera's axis where its view ends, the drone level (the "
+                                   "calibration's 21.5 degrees less 1.5 for the marker's size); the pitch last "
+                                   'asked for tilts it', unit='rad', low=0.05, high=1.0, live=True)
+    front_view_side: float = param(0.45, "the front camera's view to each side (the calibration's 29 degrees, "
+                                   'less 3)', unit='rad', low=0.05, high=1.2, live=True)
+    dropout_time: float = param(3.0, 'a marker lost while the pad is inside the front view is waited for this long, '
+                                'flying on', unit='s', low=0.0, high=30.0, live=True)
+    slow_distance: float = param(1.0, 'the approach slows to switch_speed over this distance before the switch',
+                                 unit='m', low=0.0, high=5.0, live=True)
+    kp: float = param(12.0, 'proportional gain over the pad: a gust of 0.1 m/s^2 moves the drone under 1 cm',
+                      unit='m/s^2 per m', low=0.0, high=20.0, live=True)
+    ki: float = param(8.0, 'integral gain over the pad: a steady wind is trimmed out within a second or two',
+                      unit='m/s^2 per m s', low=0.0, high=10.0, live=True)
+    kd: float = param(5.0, 'derivative gain over the pad, on the measured velocity (damping about 0.7)',
+                      unit='m/s^2 per m/s', low=0.0, high=20.0, live=True)
+    integral_limit: float = param(0.8, "largest contribution of the integral", unit='m/s^2', low=0.0, high=5.0,
+                                  live=True)
+    transit_kp: float = param(1.4, 'proportional gain away from the pad (approach, relocation, the blind stretch)',
+                              unit='m/s^2 per m', low=0.0, high=20.0, live=True)
+    transit_ki: float = param(0.15, 'integral gain away from the pad', unit='m/s^2 per m s', low=0.0, high=10.0,
+                              live=True)
+    transit_kd: float = param(1.7, 'derivative gain away from the pad', unit='m/s^2 per m/s', low=0.0, high=20.0,
+                              live=True)
+    integral_zone: float = param(0.3, 'the integral works only this close to its target (it trims the hover, not '
+                                 'the transit)', unit='m', low=0.0, high=10.0, live=True)
+    max_accel: float = param(1.5, 'largest horizontal acceleration asked for', unit='m/s^2', low=0.1, high=10.0,
+                             live=True)
+    kp_z: float = param(1.2, 'height gain: climb rate per metre of height error', unit='1/s', low=0.0, high=10.0,
+                        live=True)
+    kp_yaw: float = param(1.5, "yaw gain: turn rate per radian of heading error", unit='1/s', low=0.0, high=10.0,
+                          live=True)
+    align_yaw: bool = param(True, "turn to the pad's axes over the pad", live=True)
+    search_yaw_rate: float = param(1.0, 'turn rate of the front-camera search, in steps', unit='rad/s', low=0.05,
+                                   high=3.0, live=True)
+    search_step_time: float = param(0.6, "each search step's turn (34 degrees at 1 rad/s, well inside the 58 degree "
+                                    'view)', unit='s', low=0.05, high=10.0, live=True)
+    search_pause_time: float = param(0.5, 'looking still after each step (a turn smears the marker over the 12 ms '
+                                     'exposure)', unit='s', low=0.0, high=10.0, live=True)
+    search_look_time: float = param(1.0, 'looking ahead with the front camera before anything else', unit='s',
+                                    low=0.0, high=30.0, live=True)
+    search_wide_altitude: float = param(2.8, 'height of the bottom-camera look (its footprint about 1.2 m round)',
+                                        unit='m', low=0.3, high=3.0, live=True)
+    search_wide_yaw_rate: float = param(1.0, 'turn rate of the bottom-camera look, in the same steps', unit='rad/s',
+                                        low=0.05, high=3.0, live=True)
+    search_brake: float = param(1.5, 'braking on the flow velocity while searching', unit='1/s', low=0.0, high=10.0,
+                                live=True)
+    search_hold_kp: float = param(1.0, 'pull back to where the search began (damped by search_brake)',
+                                  unit='1/s^2', low=0.0, high=10.0, live=True)
+    search_hold_reach: float = param(1.0, 'the pull grows no further than this far off (no dash back)', unit='m',
+                                     low=0.05, high=10.0, live=True)
+    search_climb_time: float = param(2.5, 'time given to reach the next search height', unit='s', low=0.0,
+                                     high=30.0, live=True)
+    # The front camera reads the marker only about 10-15 degrees below the horizon (blur, gain, noise, 1.5 Mbit/s):
+    # higher, the pad is under the view (it ends about 18 degrees down); lower, the marker is too foreshortened.
+    search_far_altitude: float = param(0.75, 'front-camera search height for pads about 2.5-4 m away', unit='m',
+                                       low=0.25, high=3.0, live=True)
+    search_mid_altitude: float = param(0.5, 'front-camera search height for pads about 1.6-2.5 m away', unit='m',
+                                       low=0.25, high=3.0, live=True)
+    search_low_altitude: float = param(0.3, 'front-camera search height for pads about 1.2-1.8 m away (nearer ones: '
+                                       'the bottom-camera look)', unit='m', low=0.25, high=3.0, live=True)
+    search_kp_z: float = param(0.6, 'height gain while searching (no overshoot on the way down from high)',
+                               unit='1/s', low=0.05, high=5.0, live=True)
+    sigma_known: float = param(0.15, 'the pad counts as known below this position sigma', unit='m', low=0.01,
+                               high=5.0, live=True)
+    descend_sigma_max: float = param(0.04, 'never descend on a vaguer estimate', unit='m', low=0.005, high=1.0,
+                                     live=True)
+    lost_sigma: float = param(0.08, 'the marker counts as lost above this position sigma', unit='m', low=0.01,
+                              high=5.0, live=True)
+    lost_hold: float = param(1.0, 'a lost marker is held for this long before climbing and retrying', unit='s',
+                             low=0.0, high=30.0, live=True)
+    unseen_sigma: float = param(0.03, 'above this sigma the filter has had no fix for a while (a fix gives under '
+                                '0.01)', unit='m', low=0.005, high=1.0, live=True)
+    bottom_view: float = param(0.15, "footprint radius per metre of height where the bottom camera sees a pad",
+                               unit='m/m', low=0.01, high=2.0, live=True)
+    view_ahead: float = param(0.055, "the bottom image's centre lies this far ahead of the camera per metre of "
+                              'height', unit='m/m', low=-0.5, high=0.5, live=True)
+    blind_time: float = param(4.0, 'align flies to the pad on dead reckoning this long at most (the switch distance '
+                              'at switch_speed is 3 s)', unit='s', low=0.1, high=30.0, live=True)
+    relocate_step: float = param(0.25, 'how much each relocation square grows', unit='m', low=0.05, high=2.0,
+                                 live=True)
+    relocate_look_time: float = param(8.0, "the relocation's climb to search_wide_altitude, looking down and "
+                                      "turning in steps", unit='s', low=0.0, high=60.0, live=True)
+    relocate_leg_time: float = param(2.5, 'time per corner of the relocation squares', unit='s', low=0.5, high=30.0,
+                                     live=True)
+    max_retries: int = param(3, 'retries (climb back and start over) before aborting', low=0, high=20, live=True)
+    estimate_timeout: float = param(0.3, 'an estimate older than this is stale: hover', unit='s', low=0.05,
+                                    high=5.0, live=True)
+    takeoff_timeout: float = param(10.0, 'longest take-off', unit='s', low=1.0, high=120.0, live=True)
+    search_timeout: float = param(90.0, 'longest search (the look, the wide look and three turns take about 62 s)',
+                                  unit='s', low=1.0, high=600.0, live=True)
+    approach_timeout: float = param(30.0, 'longest approach', unit='s', low=1.0, high=600.0, live=True)
+    align_timeout: float = param(20.0, 'longest align', unit='s', low=1.0, high=600.0, live=True)
+    relocate_timeout: float = param(30.0, 'longest relocation (the look, two squares and most of a third)',
+                                    unit='s', low=1.0, high=600.0, live=True)
+    descend_timeout: float = param(20.0, 'longest descent', unit='s', low=1.0, high=600.0, live=True)
+    touchdown_timeout: float = param(6.0, 'longest touchdown', unit='s', low=0.5, high=60.0, live=True)
+    battery_min: float = param(0.15, 'below this battery fraction, land now', low=0.0, high=0.9, live=True)
+    geofence: float = param(5.0, 'farther than this from the pad (by the estimate): abort', unit='m', low=0.5,
+                            high=100.0, live=True)
+    failsafe: str = param('land', 'what an abort does: land in place, or hover', choices=('land', 'hover'),
+                          live=True)
+    command_rate_limit: float = param(4.0, 'how fast a command may change', unit='1/s', low=0.1, high=100.0,
+                                      live=True)
     limits: DroneLimits = field(default_factory=DroneLimits)
+
+    def check(self) -> None:
+        """The cross-checks of the fields; ValueError naming the parameter."""
+        if self.retreat_radius <= self.acceptance_radius:
+            raise ValueError('parameter retreat_radius: must exceed acceptance_radius')
 
 
 FRONT_CAMERA_AHEAD = 0.21  # m: the front camera ahead of base_link (the mounting in config/landing.yaml)
@@ -173,13 +244,10 @@ class LandingController:
     """Call start() (or abort()), then step() at the control rate with the latest observations."""
 
     def __init__(self, config: ControllerConfig = ControllerConfig()):
-        self.c = c = config
-        stiff = PidGains(c.kp, c.ki, c.kd, c.integral_limit, c.max_accel)
-        soft = PidGains(c.transit_kp, c.transit_ki, c.transit_kd, c.integral_limit, c.max_accel)
-        self.pid = [Pid(stiff), Pid(stiff)]  # over the pad
-        self.transit_pid = [Pid(soft), Pid(soft)]  # everywhere else
-
-        self.limiter = RateLimiter(c.command_rate_limit)
+        self.pid = [Pid(PidGains(0, 0, 0, 0, 0)) for _ in range(2)]  # over the pad
+        self.transit_pid = [Pid(PidGains(0, 0, 0, 0, 0)) for _ in range(2)]  # everywhere else
+        self.limiter = RateLimiter(config.command_rate_limit)
+        self.reconfigure(config)
         self.phase = 'idle'
         self.since = 0.0
         self.retries = 0
@@ -203,6 +271,19 @@ class LandingController:
         self._gate_failures = 0
         self._asked: deque[tuple[float, np.ndarray]] = deque()  # (t, horizontal acceleration asked for), pad frame
         self._sent = HOVER  # the command sent last (its pitch tilts the front view)
+
+    def reconfigure(self, config: ControllerConfig) -> None:
+        """Fly on with another config (a parameter changed in flight): the gains take effect at the next step,
+        with the integrals and the phase kept."""
+        self.c = c = config
+        stiff = PidGains(c.kp, c.ki, c.kd, c.integral_limit, c.max_accel)
+        soft = PidGains(c.transit_kp, c.transit_ki, c.transit_kd, c.integral_limit, c.max_accel)
+        for pids, gains in ((self.pid, stiff), (self.transit_pid, soft)):
+            for pid in pids:
+                if pid.g.ki > 0.0 and gains.ki > 0.0:
+                    pid.integral *= pid.g.ki / gains.ki  # the integral's push stays what it was (no bump)
+                pid.g = gains
+        self.limiter.rate = c.command_rate_limit
 
     # Requests -----------------------------------------------------------------------------------------------------
 

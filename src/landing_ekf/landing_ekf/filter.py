@@ -26,38 +26,66 @@ import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
 from scipy.stats import chi2
 
+from landing_common.parameters import param
+
 from . import model
 from .model import N, O, Attitude
 
 
 @dataclass
 class FilterConfig:
-    """The filter's noise terms, gates, history and start-up rules."""
-    history: float = 1.5                # s of measurements kept for late fusion (a loaded machine delays images)
-    accel_noise: float = 0.8            # m/s^2 / sqrt(Hz), acceleration error with the IMU's force
-    accel_noise_without_imu: float = 3.0
-    offset_noise: float = 0.01          # rad / sqrt(s), random walk of the yaw offset
-    bias_noise: float = 0.01            # m/s / sqrt(s), random walk of the flow bias
-    velocity_noise: float = 0.05        # m/s, flow velocity (x, y)
-    vertical_velocity_noise: float = 0.1
-    sonar_noise: float = 0.02           # m
-    sonar_min: float = 0.2
-    sonar_max: float = 6.0
-    velocity_min_interval: float = 0.02  # s: flow velocity is fused at most at 50 Hz (consecutive ones correlate)
-    sonar_min_interval: float = 0.04     # s: the sonar measures at 25 Hz, whatever rate navdata repeats it at
-    vision_delay: float = 0.06          # s: initial vision delay (stamps 0-125 ms late: latency 75-200, 75 assumed)
-    vision_delay_sigma: float = 0.04    # s
-    delay_noise: float = 0.002          # s / sqrt(s), random walk of the vision delay
-    gate_probability: float = 0.95
-    max_rejections: int = 5
-    initial_velocity_sigma: float = 0.5
-    initial_bias_sigma: float = 0.1
-    initial_scale_sigma: float = 0.02   # fraction: the flow's scale error (its height's error, a few percent)
-    scale_noise: float = 0.002          # 1 / sqrt(s), its random walk
-    imu_max_gap: float = 0.1            # s: an IMU sample further than this from a step is not used
-    attitude_max_age: float = 0.5       # s: the estimate's attitude is the newest sample at most this old (under
-                                        # load the IMU reached the filter up to 0.45 s late)
+    """The filter's noise terms, gates, history and start-up rules: landing_ekf's parameters, the one source of each
+    default, unit, range and meaning. The noise terms and gates apply in flight; the history and the start-up
+    values are read-only."""
 
+    history: float = param(1.5, 'measurements kept for late fusion (a loaded machine delays images)', unit='s',
+                           low=0.5, high=5.0)
+    accel_noise: float = param(0.8, "acceleration error with the IMU's force", unit='m/s^2/sqrt(Hz)', low=0.01,
+                               high=20.0, live=True)
+    accel_noise_without_imu: float = param(3.0, 'acceleration error without it (constant velocity)',
+                                           unit='m/s^2/sqrt(Hz)', low=0.01, high=50.0, live=True)
+    offset_noise: float = param(0.01, 'random walk of the yaw offset', unit='rad/sqrt(s)', low=1e-6, high=1.0,
+                                live=True)
+    bias_noise: float = param(0.01, 'random walk of the flow bias', unit='m/s/sqrt(s)', low=1e-6, high=1.0,
+                              live=True)
+    velocity_noise: float = param(0.05, 'flow velocity noise (x, y)', unit='m/s', low=1e-4, high=5.0, live=True)
+    vertical_velocity_noise: float = param(0.1, 'flow velocity noise (z)', unit='m/s', low=1e-4, high=5.0,
+                                           live=True)
+    sonar_noise: float = param(0.02, 'sonar noise', unit='m', low=1e-4, high=1.0, live=True)
+    sonar_min: float = param(0.2, 'shortest sonar range used (below sonar_max)', unit='m', low=0.0, high=10.0,
+                             live=True)
+    sonar_max: float = param(6.0, 'longest sonar range used', unit='m', low=0.1, high=20.0, live=True)
+    velocity_min_interval: float = param(0.02, 'flow velocity is fused at most this often (consecutive ones '
+                                         'correlate)', unit='s', low=0.0, high=1.0, live=True)
+    sonar_min_interval: float = param(0.04, 'the sonar is fused at most this often (it measures at 25 Hz, whatever '
+                                      'rate navdata repeats it at)', unit='s', low=0.0, high=1.0, live=True)
+    vision_delay: float = param(0.06, 'initial guess of how late images are stamped after their capture (stamps '
+                                '0-125 ms late: latency 75-200 ms, 75 assumed)', unit='s', low=0.0, high=1.0)
+    vision_delay_sigma: float = param(0.04, "the initial guess's uncertainty", unit='s', low=1e-4, high=1.0)
+    delay_noise: float = param(0.002, 'random walk of the vision delay', unit='s/sqrt(s)', low=0.0, high=1.0,
+                               live=True)
+    gate_probability: float = param(0.95, 'chi-square probability of the Mahalanobis gate', low=0.5, high=0.99999,
+                                    live=True)
+    max_rejections: int = param(5, 'rejections in a row before a measurement is accepted anyway (the pad moved)',
+                                low=1, high=1000, live=True)
+    initial_velocity_sigma: float = param(0.5, "the velocity's uncertainty at the start (and how far two fixes may "
+                                          'be apart to start on)', unit='m/s', low=0.01, high=10.0)
+    initial_bias_sigma: float = param(0.1, "the flow bias's uncertainty at the start", unit='m/s', low=1e-4,
+                                      high=5.0)
+    initial_scale_sigma: float = param(0.02, "the flow's scale error at the start (its height's error, a few "
+                                       'percent)', low=1e-4, high=1.0)
+    scale_noise: float = param(0.002, "random walk of the flow's scale error", unit='1/sqrt(s)', low=0.0, high=1.0,
+                               live=True)
+    imu_max_gap: float = param(0.1, 'an IMU sample further than this from a step is not used', unit='s', low=0.001,
+                               high=5.0, live=True)
+    attitude_max_age: float = param(0.5, "the estimate's attitude is the newest sample at most this old (none: "
+                                    'nothing published; under load the IMU came up to 0.45 s late)', unit='s',
+                                    low=0.01, high=5.0, live=True)
+
+    def check(self) -> None:
+        """The cross-checks of the fields; ValueError naming the parameter."""
+        if self.sonar_min >= self.sonar_max:
+            raise ValueError('parameter sonar_min: must be below sonar_max')
 
 @dataclass
 class ImuSample:
@@ -124,6 +152,12 @@ class LandingFilter:
         self._kept: list[_Entry] = []     # flow and sonar since that fix
         self._imu_t.clear()
         self._imu.clear()
+
+    def reconfigure(self, config: FilterConfig) -> None:
+        """Go on with other noise terms and gates (a parameter changed in flight): they apply from the next
+        measurement, the state and its history kept."""
+        self.config = config
+        self._gates = {dim: chi2.ppf(config.gate_probability, dim) for dim in (1, 2, 3, 4)}
 
     @property
     def initialised(self) -> bool:

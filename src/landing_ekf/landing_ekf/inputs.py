@@ -13,58 +13,36 @@ import numpy as np
 from nav_msgs.msg import Odometry
 from scipy.spatial.transform import Rotation
 
+from landing_common.parameters import Spec, build, param, specs_of
+
 from . import model
 from .filter import Estimate, FilterConfig, ImuSample, LandingFilter
 from .model import Attitude
 
 
-FILTER_PARAMETERS = {  # name: (description, range)
-    'history': ('measurements kept for late fusion, s', (0.5, 5.0)),
-    'accel_noise': ('acceleration noise with the IMU force, m/s^2/sqrt(Hz)', (0.01, 20.0)),
-    'accel_noise_without_imu': ('acceleration noise without it, m/s^2/sqrt(Hz)', (0.01, 50.0)),
-    'offset_noise': ('yaw offset random walk, rad/sqrt(s)', (1e-6, 1.0)),
-    'bias_noise': ('flow bias random walk, m/s/sqrt(s)', (1e-6, 1.0)),
-    'initial_scale_sigma': ("the flow's scale error at the start (fraction)", (1e-4, 1.0)),
-    'scale_noise': ("random walk of the flow's scale error, 1/sqrt(s)", (0.0, 1.0)),
-    'velocity_noise': ('flow velocity noise (x, y), m/s', (1e-4, 5.0)),
-    'vertical_velocity_noise': ('flow velocity noise (z), m/s', (1e-4, 5.0)),
-    'sonar_noise': ('sonar noise, m', (1e-4, 1.0)),
-    'sonar_min': ('shortest sonar range used, m', (0.0, 10.0)),
-    'sonar_max': ('longest sonar range used, m', (0.1, 20.0)),
-    'velocity_min_interval': ('flow velocity fused at most this often, s', (0.0, 1.0)),
-    'sonar_min_interval': ('sonar fused at most this often, s', (0.0, 1.0)),
-    'vision_delay': ('initial guess of how late images are stamped after their capture, s', (0.0, 1.0)),
-    'vision_delay_sigma': ('its uncertainty, s', (1e-4, 1.0)),
-    'delay_noise': ('random walk of the vision delay, s/sqrt(s)', (0.0, 1.0)),
-    'gate_probability': ('chi-square probability of the Mahalanobis gate', (0.5, 0.99999)),
-    'max_rejections': ('rejections in a row before a measurement is accepted anyway', (1, 1000)),
-    'attitude_max_age': ('oldest IMU attitude the published estimate may use (none: nothing published), s',
-                         (0.01, 5.0)),
-}
+@dataclass
+class NodeConfig:
+    """landing_ekf's parameters beside the filter's (FilterConfig): the output's rate and frames, the inputs' checks;
+    read-only."""
+
+    rate: float = param(50.0, 'landing/odom rate', unit='Hz', low=1.0, high=500.0)
+    max_future: float = param(0.2, 'stamps this far ahead of now are rejected', unit='s', low=0.0, high=5.0)
+    use_imu_acceleration: bool = param(True, 'predict with the accelerometer (else constant velocity)')
+    attitude_variance: float = param(1e-4, 'roll and pitch variance reported in the pose', unit='rad^2', low=1e-9,
+                                     high=1.0)
+    pad_frame: str = param('landing_pad', 'frame of the pose')
+    base_frame: str = param('base_link', 'child frame of landing/odom')
 
 
-def parameter_specs() -> dict:
-    """landing_ekf's parameters: name -> (default, description, range or None)."""
-    defaults = FilterConfig()
-    specs = {name: (getattr(defaults, name), text, bounds) for name, (text, bounds) in FILTER_PARAMETERS.items()}
-    specs.update({
-        'rate': (50.0, 'landing/odom rate, Hz', (1.0, 500.0)),
-        'max_future': (0.2, 'stamps this far ahead of now are rejected, s', (0.0, 5.0)),
-        'use_imu_acceleration': (True, 'predict with the accelerometer (else constant velocity)', None),
-        'attitude_variance': (1e-4, 'roll and pitch variance reported in the pose, rad^2', (1e-9, 1.0)),
-        'pad_frame': ('landing_pad', 'frame of the pose', None),
-        'base_frame': ('base_link', 'child frame of landing/odom', None),
-    })
-    return specs
+def parameter_specs() -> list[Spec]:
+    """landing_ekf's parameters, in declaration order."""
+    return specs_of(FilterConfig) + specs_of(NodeConfig)
 
 
 def filter_config(p: dict) -> FilterConfig:
     """The FilterConfig of landing_ekf's parameters (by their node names; missing ones keep their defaults);
-    ValueError names a parameter that contradicts another."""
-    config = FilterConfig(**{k: p[k] for k in FILTER_PARAMETERS if k in p})
-    if config.sonar_min >= config.sonar_max:
-        raise ValueError('parameter sonar_min: must be below sonar_max')
-    return config
+    ValueError names a parameter that does not fit or contradicts another."""
+    return build(FilterConfig, p)
 
 
 def stamp_s(header) -> float:

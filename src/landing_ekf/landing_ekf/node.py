@@ -11,7 +11,6 @@ import time
 
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
@@ -21,6 +20,7 @@ from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
+from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
 
 from .display import PATH_EVERY, FlownPath, odometry_transform
@@ -31,11 +31,9 @@ class LandingEkfNode(Node):
     """The filter as a node: vision, IMU, flow and sonar in, landing/odom, /tf and the path out."""
     def __init__(self, **kwargs):
         super().__init__('landing_ekf', **kwargs)
-        p = self._declare_parameters()
-        try:
-            config = filter_config(p)
-        except ValueError as exc:
-            raise ParameterException(str(exc), []) from exc
+        self.parameters = NodeParameters(self, parameter_specs(), on_change=self._reconfigure, check=filter_config)
+        p = self.parameters.values
+        config = filter_config(p)
         self._warned: dict[str, float] = {}
         self.inputs = FilterInputs(config, p['pad_frame'], p['max_future'], p['use_imu_acceleration'], self._warn,
                                    self._time_jumped)
@@ -62,18 +60,8 @@ class LandingEkfNode(Node):
             JumpThreshold(min_forward=None, min_backward=Duration(seconds=-1.0), on_clock_change=True),
             post_callback=self._clock_jumped)
 
-    def _declare_parameters(self) -> dict:
-        specs = parameter_specs()
-        values = {}
-        for name, (default, text, bounds) in specs.items():
-            descriptor = ParameterDescriptor(description=text)
-            if isinstance(default, int) and not isinstance(default, bool) and bounds:
-                descriptor.integer_range = [IntegerRange(from_value=bounds[0], to_value=bounds[1], step=1)]
-            elif bounds:
-                descriptor.floating_point_range = [FloatingPointRange(from_value=float(bounds[0]),
-                                                                      to_value=float(bounds[1]))]
-            values[name] = self.declare_parameter(name, default, descriptor).value
-        return values
+    def _reconfigure(self, values: dict) -> None:
+        self.filter.reconfigure(filter_config(values))
 
     def all_counters(self) -> dict:
         """The filter's outcomes (fused, rejected, late, imu_late...) and the refusals of the inputs."""

@@ -6,7 +6,7 @@ import os
 
 from landing_bench.bench_dds import main as bench_dds
 from landing_bench.bench_dds import table as dds_table
-from landing_bench.results_page import main
+from landing_bench.docs_tables import main
 
 
 def _page(tmp_path, body: str):
