@@ -10,6 +10,8 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
+
+from landing_common.testing import set_parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from scipy.spatial.transform import Rotation
 from render_helpers import camera, drone_frame
@@ -216,18 +218,12 @@ def test_the_refinement_changes_in_flight_and_the_pad_cannot(graph):
     client = AsyncParameterClient(peer, 'aruco_pose')
     assert client.wait_for_services(timeout_sec=5)
 
-    def set_(name, value):
-        future = client.set_parameters([Parameter(name, value=value)])
-        assert _wait(future.done)
-        result = future.result().results[0]
-        return result.successful, result.reason
-
-    assert set_('corner_refinement', 'subpix') == (True, '')
+    assert set_parameter(client, 'corner_refinement', 'subpix') == (True, '')
     assert node.stream.estimator.detector.refinement == 'subpix'
-    assert set_('imu_wait', 0.05) == (True, '') and node.stream.imu_wait == 0.05
-    ok, reason = set_('corner_refinement', 'magic')
+    assert set_parameter(client, 'imu_wait', 0.05) == (True, '') and node.stream.imu_wait == 0.05
+    ok, reason = set_parameter(client, 'corner_refinement', 'magic')
     assert not ok and 'is not one of' in reason
-    ok, reason = set_('pad_file', '/elsewhere/pad.yaml')
+    ok, reason = set_parameter(client, 'pad_file', '/elsewhere/pad.yaml')
     assert not ok and 'read-only' in reason
     assert node.stream.estimator.detector.refinement == 'subpix' and node.get_parameter('pad_file').value.endswith(
         'paper_130mm.yaml')

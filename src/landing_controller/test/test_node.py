@@ -15,6 +15,7 @@ from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
+from landing_common.testing import set_parameter
 from landing_controller.node import LandingControllerNode
 
 
@@ -109,29 +110,21 @@ def test_abort_and_bad_parameters(graph):
         LandingControllerNode(context=node.context, parameter_overrides=[Parameter('failsafe', value='pray')])
 
 
-def _set(peer, client, name, value):
-    """What `ros2 param set /landing_controller NAME VALUE` does: (successful, reason)."""
-    future = client.set_parameters([Parameter(name, value=value)])
-    assert _wait(future.done), f'no answer to setting {name}'
-    result = future.result().results[0]
-    return result.successful, result.reason
-
-
 def test_gains_change_in_flight_and_what_cannot_change_is_refused_with_a_reason(graph):
     node, peer = graph
     client = AsyncParameterClient(peer, 'landing_controller')
     assert client.wait_for_services(timeout_sec=5)
     node.controller.pid[0].integral = 0.05
-    assert _set(peer, client, 'ki', 4.0) == (True, '')
-    assert _set(peer, client, 'kp', 3.0) == (True, '')
+    assert set_parameter(client, 'ki', 4.0) == (True, '')
+    assert set_parameter(client, 'kp', 3.0) == (True, '')
     assert node.controller.c.kp == 3.0 and node.controller.pid[0].g.kp == 3.0 and node.controller.pid[1].g.ki == 4.0
     assert node.controller.pid[0].integral == pytest.approx(0.1)  # the integral's push kept: 8 x 0.05 = 4 x 0.1
-    assert _set(peer, client, 'failsafe', 'hover') == (True, '') and node.controller.c.failsafe == 'hover'
+    assert set_parameter(client, 'failsafe', 'hover') == (True, '') and node.controller.c.failsafe == 'hover'
     refused = {'rate': (50.0, 'read-only'), 'euler_angle_max': (0.3, 'read-only'),
                'failsafe': ('circle', 'is not one of land, hover'),
                'retreat_radius': (0.05, 'must exceed acceptance_radius'), 'kp': (50.0, '')}
     for name, (value, reason) in refused.items():
-        ok, said = _set(peer, client, name, value)
+        ok, said = set_parameter(client, name, value)
         assert not ok and reason in said, (name, said)
     assert node.controller.c.kp == 3.0 and node.controller.c.retreat_radius == 0.25
     assert node.get_parameter('failsafe').value == 'hover'

@@ -11,6 +11,7 @@ from geometry_msgs.msg import PoseWithCovarianceStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from scipy.spatial.transform import Rotation
@@ -18,6 +19,7 @@ from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
+from landing_common.testing import set_parameter
 from landing_ekf.flights import SensorConfig, cruise_flight, sensor_events
 from landing_ekf.model import rotation
 from landing_ekf.node import LandingEkfNode
@@ -265,3 +267,19 @@ def test_time_running_backwards_resets_the_filter(graph):
     assert not sim.filter.initialised
     executor.remove_node(sim)
     sim.destroy_node()
+
+
+def test_noise_terms_change_in_flight_and_the_history_cannot(graph):
+    """`ros2 param set /landing_ekf sonar_noise 0.05` reaches the filter (and a new gate probability its gates); the
+    history is read-only, and sonar_min at or above sonar_max is refused with the reason."""
+    node, peer = graph
+    client = AsyncParameterClient(peer, 'landing_ekf')
+    assert client.wait_for_services(timeout_sec=5)
+    gate = node.filter._gates[2]
+    assert set_parameter(client, 'sonar_noise', 0.05) == (True, '') and node.filter.config.sonar_noise == 0.05
+    assert set_parameter(client, 'gate_probability', 0.99) == (True, '') and node.filter._gates[2] > gate
+    ok, reason = set_parameter(client, 'history', 3.0)
+    assert not ok and 'read-only' in reason
+    ok, reason = set_parameter(client, 'sonar_min', 7.0)
+    assert not ok and 'must be below sonar_max' in reason
+    assert node.filter.config.history == 1.5 and node.filter.config.sonar_min == 0.2
