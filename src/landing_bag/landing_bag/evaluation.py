@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 
+from landing_common.quaternions import yaw_of
+
 from .bagfile import Bag, BagMessage, decode
 
 IMAGES = '/ardrone/image_raw'
@@ -21,7 +23,7 @@ def _stamp(header) -> int:
 def odometry_row(t: float, msg) -> tuple:
     """Position, yaw, body velocity (x, y) and the x position sigma: the row land's report keeps."""
     p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
-    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    yaw = yaw_of(q)
     var = float(msg.pose.covariance[0])
     return t, p.x, p.y, p.z, yaw, v.x, v.y, math.sqrt(var) if math.isfinite(var) and var >= 0 else None
 

@@ -27,6 +27,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Image, Imu
 
 from landing_bringup.processes import executable, free_ports, graph_environment
+from landing_common.quaternions import yaw_of
 
 BITS, BLOCK = 12, 40
 
@@ -110,8 +111,7 @@ def run_phase(video: bool, seconds: float, domain_id: int, fps: float) -> dict:
         now = time.monotonic()
         if not recording.is_set():
             return
-        q = msg.orientation
-        psi = -math.degrees(math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)))
+        psi = -math.degrees(yaw_of(msg.orientation))
         residue = int(round((psi + 180.0) * 10.0)) % 3600
         candidates = [s for s in range(emulator.sequence, max(0, emulator.sequence - 3600), -1) if s % 3600 == residue]
         if candidates and candidates[0] in emulator.sent_packets:

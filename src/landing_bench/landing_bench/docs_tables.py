@@ -1,8 +1,8 @@
 """Writes the tables of the docs from their sources, so a page shows what was measured or declared and nothing
 typed by hand: a benchmark's table from the JSON it wrote, a node's parameter table from its config dataclass.
 
-  <!-- table BENCH: FILE.json -->        (FILE relative to the page; rendered by the benchmark's own table function)
-  <!-- end table -->
+  <!-- table BENCH: FILE.json -->        (FILE relative to the page, or FILE.json.gz; rendered by the benchmark's
+  <!-- end table -->                       own table function)
   <!-- parameters NODE -->               (every parameter NODE declares: default, unit, range, live, meaning)
   <!-- end parameters -->
 
@@ -12,6 +12,7 @@ typed by hand: a benchmark's table from the JSON it wrote, a node's parameter ta
 from __future__ import annotations
 
 import argparse
+import gzip
 import importlib
 import json
 import re
@@ -75,7 +76,7 @@ def render(page: Path) -> tuple[str, list[str]]:
         opening, bench, source, old, closing = match.groups()
         make_table, path = table_function(bench), page.parent / source
         try:
-            data = json.loads(path.read_text())
+            data = json.loads(gzip.decompress(path.read_bytes()) if path.suffix == '.gz' else path.read_text())
         except (OSError, ValueError) as exc:
             raise PageError(f'{page}: table {bench}: {path}: {exc}') from exc
         new = '```\n' + make_table(data) + '\n```\n'

@@ -9,6 +9,8 @@ from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, Range
 
+from landing_common.quaternions import yaw_of
+
 from .phases import Estimate
 
 
@@ -26,11 +28,6 @@ def estimate_from_odometry(msg: Odometry) -> Estimate | None:
     sigma = float(math.sqrt(max(np.linalg.eigvalsh(cov[0:2, 0:2]).max(), 0.0)))
     return Estimate((msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec) * 1e-9, np.array([p.x, p.y, p.z]),
                     R @ np.array([v.x, v.y, v.z]), yaw_of(q), sigma)
-
-
-def yaw_of(q) -> float:
-    """The yaw (about z, REP-103) of a unit quaternion message."""
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
 
 
 def altitude_of(msg: Range) -> float | None:

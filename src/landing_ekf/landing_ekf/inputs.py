@@ -13,6 +13,7 @@ import numpy as np
 from nav_msgs.msg import Odometry
 from scipy.spatial.transform import Rotation
 
+from landing_common import quaternions
 from landing_common.parameters import Spec, build, param, specs_of
 
 from . import model
@@ -66,8 +67,7 @@ class OdometryFields:
 
     @property
     def yaw(self) -> float:
-        x, y, z, w = self.orientation
-        return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        return quaternions.yaw(*self.orientation)
 
 
 class FilterInputs:

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from landing_common.quaternions import roll_pitch_yaw
+
 P, V, O, B, D, S = slice(0, 3), slice(3, 6), 6, slice(7, 9), 9, 10  # noqa: E741 (the state's symbols above)
 N = 11
 G = 9.80665
@@ -39,10 +41,7 @@ class Attitude:
 
     @classmethod
     def from_quaternion(cls, x: float, y: float, z: float, w: float) -> Attitude:
-        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-        pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-        return cls(roll, pitch, yaw)
+        return cls(*roll_pitch_yaw(x, y, z, w))
 
 
 def rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
