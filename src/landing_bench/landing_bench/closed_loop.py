@@ -19,7 +19,7 @@ from ardrone_sim.motion import BASE_LINK_HEIGHT, Dynamics, MotionModel
 from scipy.spatial.transform import Rotation
 from ardrone_sim.room import Air, FlowError, Gusts
 
-from landing_controller.phases import ControllerConfig, Estimate, LandingController
+from landing_controller.phases import Action, ControllerConfig, Estimate, LandingController
 
 
 @dataclass
@@ -143,12 +143,12 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
             heading = -s.psi  # the IMU's yaw (its own draw would shift every other noise of the run)
             decision = controller.step(t, estimate, drone_state, battery, altitude, flow_velocity, heading)
             for action in decision.actions:
-                if action == 'takeoff':
+                if action is Action.TAKEOFF:
                     takeoff = True
-                elif action == 'land':
+                elif action is Action.LAND:
                     takeoff, land_sent = False, True
-                elif action in ('camera_front', 'camera_bottom'):
-                    camera = action.split('_')[1]
+                elif action in (Action.CAMERA_FRONT, Action.CAMERA_BOTTOM):
+                    camera = 'bottom' if action is Action.CAMERA_BOTTOM else 'front'
             cmd = decision.command
             max_tilt = max(max_tilt, abs(cmd.forward), abs(cmd.left))
             pcmd = None if cmd.is_hover or link_down else (1, -cmd.left, -cmd.forward, cmd.up, -cmd.turn_left)

@@ -35,7 +35,7 @@ from builtin_interfaces.msg import Time
 from landing_bag.evaluation import odometry_row
 from landing_controller.parameters import controller_config
 from landing_controller.parameters import parameter_specs as controller_specs
-from landing_controller.phases import LandingController
+from landing_controller.phases import Action, LandingController
 from landing_controller.readings import altitude_of, estimate_from_odometry, flow_of, heading_of
 from landing_ekf.inputs import odometry_message
 from sensor_msgs.msg import Image
@@ -242,13 +242,13 @@ class Lockstep:
         decision = self.controller.step(self.t, r['estimate'], r['state'], r['battery'], r['altitude'], r['flow'],
                                         r['heading'])
         for action in decision.actions:
-            if action == 'takeoff':
+            if action is Action.TAKEOFF:
                 self.link.takeoff()
-            elif action == 'land':
+            elif action is Action.LAND:
                 self.link.land()
                 self.series['land'].append(self.t)
-            elif action.startswith('camera_'):
-                bottom = action == 'camera_bottom'
+            elif action in (Action.CAMERA_FRONT, Action.CAMERA_BOTTOM):
+                bottom = action is Action.CAMERA_BOTTOM
                 self.link.configs.put('video:video_channel', 1 if bottom else 0)
                 if self.switch.request('bottom' if bottom else 'front'):
                     self._configs_before_switch = len(self.link.configs.done)

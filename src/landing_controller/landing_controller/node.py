@@ -21,7 +21,7 @@ from landing_common.node_process import run_node
 
 from .readings import altitude_of, estimate_from_odometry, flow_of, heading_of
 from .parameters import controller_config, parameter_specs
-from .phases import ControllerConfig, Estimate, LandingController
+from .phases import Action, ControllerConfig, Estimate, LandingController
 
 # The commander's QoS, the one ardrone_driver's commander_only obeys (ardrone_driver/node.py has the same): each
 # command asserts the liveliness, which the control rate renews many times within the lease.
@@ -102,12 +102,12 @@ class LandingControllerNode(Node):
         decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude, self.flow,
                                         self.heading)
         for action in decision.actions:
-            if action == 'takeoff':
+            if action is Action.TAKEOFF:
                 self.takeoff_pub.publish(Empty())
-            elif action == 'land':
+            elif action is Action.LAND:
                 self.land_pub.publish(Empty())
-            elif action.startswith('camera_'):
-                bottom = action == 'camera_bottom'
+            elif action in (Action.CAMERA_FRONT, Action.CAMERA_BOTTOM):
+                bottom = action is Action.CAMERA_BOTTOM
                 self.camera_requests.append(bottom)
                 if self.camera.service_is_ready():
                     self.camera.call_async(SetBool.Request(data=bottom))

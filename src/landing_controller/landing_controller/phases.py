@@ -48,6 +48,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from enum import Enum
 
 import numpy as np
 
@@ -226,8 +227,40 @@ class ControllerConfig:
             raise ValueError('parameter retreat_radius: must exceed acceptance_radius')
 
 
+class Phase(str, Enum):
+    """The landing's phases: landing/phase publishes these strings."""
+
+    IDLE = 'idle'
+    TAKEOFF = 'takeoff'
+    SEARCH = 'search'
+    APPROACH = 'approach'
+    ALIGN = 'align'
+    RELOCATE = 'relocate'
+    DESCEND = 'descend'
+    TOUCHDOWN = 'touchdown'
+    LANDED = 'landed'
+    ABORTED = 'aborted'
+
+    __str__ = str.__str__
+    __format__ = str.__format__
+
+
+class Action(str, Enum):
+    """What a step asks the node to do once, beside its command."""
+
+    TAKEOFF = 'takeoff'
+    LAND = 'land'
+    HOVER = 'hover'
+    CAMERA_FRONT = 'camera_front'
+    CAMERA_BOTTOM = 'camera_bottom'
+
+    __str__ = str.__str__
+    __format__ = str.__format__
+
+
 FRONT_CAMERA_AHEAD = 0.21  # m: the front camera ahead of base_link (the mounting in config/landing.yaml)
-HOLDING = ('align', 'descend', 'touchdown')  # phases over the pad: guidance keeps its integral between them
+HOLDING = (Phase.ALIGN, Phase.DESCEND, Phase.TOUCHDOWN)  # phases over the pad: guidance keeps its integral between them
+FLYING_ON_ESTIMATE = (Phase.APPROACH, Phase.ALIGN, Phase.RELOCATE, Phase.DESCEND)  # a stale estimate: hover
 
 
 @dataclass
@@ -235,8 +268,8 @@ class Decision:
     """What to do now: the command, one-shot actions (takeoff, land, camera_front, camera_bottom), the phase."""
 
     command: Command
-    actions: list[str]
-    phase: str
+    actions: list[Action]
+    phase: Phase
     reason: str = ''
 
 
@@ -248,7 +281,7 @@ class LandingController:
         self.transit_pid = [Pid(PidGains(0, 0, 0, 0, 0)) for _ in range(2)]  # everywhere else
         self.limiter = RateLimiter(config.command_rate_limit)
         self.reconfigure(config)
-        self.phase = 'idle'
+        self.phase = Phase.IDLE
         self.since = 0.0
         self.retries = 0
         self.history: list[tuple[float, str, str]] = []
@@ -288,7 +321,7 @@ class LandingController:
     # Requests -----------------------------------------------------------------------------------------------------
 
     def start(self) -> bool:
-        if self.phase not in ('idle', 'landed', 'aborted'):
+        if self.phase not in (Phase.IDLE, Phase.LANDED, Phase.ABORTED):
             return False
         self._start_requested = True
         self._gate_failures = 0
@@ -316,21 +349,21 @@ class LandingController:
             fresh = self._lead(estimate, t)
         failure = self._failure(drone_state, battery)
         if fresh is not None and np.linalg.norm(fresh.position[:2]) > self.c.geofence and self.phase in (
-                'approach', 'align', 'relocate', 'descend'):
+                Phase.APPROACH, Phase.ALIGN, Phase.RELOCATE, Phase.DESCEND):
             failure = f'{np.linalg.norm(fresh.position[:2]):.1f} m from the pad: outside the geofence'
-        if failure and self.phase not in ('idle', 'landed', 'aborted'):
-            self._enter('aborted', t, failure)
-        elif self._abort_reason and self.phase not in ('idle', 'landed', 'aborted'):
-            self._enter('aborted', t, self._abort_reason)
+        if failure and self.phase not in (Phase.IDLE, Phase.LANDED, Phase.ABORTED):
+            self._enter(Phase.ABORTED, t, failure)
+        elif self._abort_reason and self.phase not in (Phase.IDLE, Phase.LANDED, Phase.ABORTED):
+            self._enter(Phase.ABORTED, t, self._abort_reason)
         self._abort_reason = None
         if self._start_requested:
             self._start_requested = False
             self.retries = 0
-            self._enter('takeoff' if drone_state in (None, 'landed') else 'search', t, 'start requested')
+            self._enter(Phase.TAKEOFF if drone_state in (None, 'landed') else Phase.SEARCH, t, 'start requested')
         command = getattr(self, '_' + self.phase)(t, fresh, drone_state)
-        if command is not HOVER and fresh is None and self.phase in ('approach', 'align', 'relocate', 'descend'):
+        if command is not HOVER and fresh is None and self.phase in FLYING_ON_ESTIMATE:
             command = HOVER  # never fly on an estimate that is stale
-        if command is HOVER or self.phase == 'search':
+        if command is HOVER or self.phase == Phase.SEARCH:
             self._remember(t, np.zeros(2))  # hover brakes on the drone's own estimate: nothing to lead with
         self._sent = self.limiter.step(command, dt)
         return Decision(self._sent, self._actions, self.phase, self.reason)
@@ -368,18 +401,19 @@ class LandingController:
             return f'battery low ({100 * battery:.0f} %)'
         return None
 
-    def _enter(self, phase: str, t: float, reason: str) -> None:
-        if phase == 'aborted':
-            self._actions.append('land' if self.c.failsafe == 'land' else 'hover')
-        if phase == 'takeoff':
-            self._actions.append('takeoff')
-        if phase == 'search':
+    def _enter(self, phase: Phase, t: float, reason: str) -> None:
+        if phase == Phase.ABORTED:
+            self._actions.append(Action.LAND if self.c.failsafe == 'land' else Action.HOVER)
+        if phase == Phase.TAKEOFF:
+            self._actions.append(Action.TAKEOFF)
+        if phase == Phase.SEARCH:
             self._search_offset = np.zeros(2)
-        if phase == 'search' or (phase == 'approach' and self._camera != 'front'):  # search: whatever the stream shows
-            self._actions.append('camera_front')
+        # The search starts on the front camera, whatever the stream shows.
+        if phase == Phase.SEARCH or (phase == Phase.APPROACH and self._camera != 'front'):
+            self._actions.append(Action.CAMERA_FRONT)
             self._camera = 'front'
-        if phase == 'align' and self._camera != 'bottom':
-            self._actions.append('camera_bottom')
+        if phase == Phase.ALIGN and self._camera != 'bottom':
+            self._actions.append(Action.CAMERA_BOTTOM)
             self._camera = 'bottom'
         self.history.append((t, phase, reason))
         keep_integral = self.phase in HOLDING and phase in HOLDING  # the same target: the wind has not changed
@@ -392,8 +426,8 @@ class LandingController:
 
     def _timed_out(self, t: float, limit: float) -> bool:
         if t - self.since > limit:
-            self.retries += 1 if self.phase in ('align', 'relocate', 'descend') else 0
-            self._enter('aborted', t, f'{self.phase} timed out after {limit:.0f} s')
+            self.retries += 1 if self.phase in (Phase.ALIGN, Phase.RELOCATE, Phase.DESCEND) else 0
+            self._enter(Phase.ABORTED, t, f'{self.phase} timed out after {limit:.0f} s')
             return True
         return False
 
@@ -410,21 +444,22 @@ class LandingController:
 
     def _takeoff(self, t, est, drone_state):
         if drone_state in ('flying', 'hovering'):
-            self._enter('search', t, 'airborne')
+            self._enter(Phase.SEARCH, t, 'airborne')
         elif self._timed_out(t, self.c.takeoff_timeout):
             pass
         return HOVER
 
     def _search(self, t, est, drone_state):
         if est is not None and est.sigma < self.c.sigma_known:
-            self._enter('approach' if self._camera == 'front' else 'align', t, f'pad seen ({self._camera} camera)')
+            self._enter(Phase.APPROACH if self._camera == 'front' else Phase.ALIGN, t,
+                        f'pad seen ({self._camera} camera)')
             return HOVER
         if self._timed_out(t, self.c.search_timeout):
             return HOVER
         camera, height, yaw_rate = self._search_stage(t - self.since)
         if camera != self._camera:
             self._camera = camera
-            self._actions.append('camera_' + camera)
+            self._actions.append(Action.CAMERA_FRONT if camera == 'front' else Action.CAMERA_BOTTOM)
         climb = 0.0
         if self._altitude is not None:  # gently: a climb rate that lags its command by a second overshoots
             climb = float(np.clip(self.c.search_kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
@@ -484,15 +519,15 @@ class LandingController:
         distance = float(np.linalg.norm(offset))
         facing = math.atan2(offset[1], offset[0])
         if distance < self.c.switch_distance:
-            self._enter('align', t, 'close to the pad')
+            self._enter(Phase.ALIGN, t, 'close to the pad')
             return HOVER
         if est.sigma > self.c.lost_sigma:
             self._lost_since = self._lost_since or t
             if not self._in_front_view(est):
-                self._enter('align', t, 'the pad left the front view')
+                self._enter(Phase.ALIGN, t, 'the pad left the front view')
                 return HOVER
             if t - self._lost_since > self.c.dropout_time:
-                self._enter('align', t, f'the marker did not come back in {self.c.dropout_time:.0f} s')
+                self._enter(Phase.ALIGN, t, f'the marker did not come back in {self.c.dropout_time:.0f} s')
                 return HOVER
             # A dropout: the approach goes on facing the pad on the dead-reckoned estimate (braking would pitch the
             # nose up and lift the view off the pad), and the marker comes back into a view that still holds it.
@@ -507,14 +542,14 @@ class LandingController:
         if self._timed_out(t, self.c.align_timeout) or est is None:
             return HOVER
         if self._unseen(t, est):  # the estimate is wrong: the pad should be in view
-            return self._retry(t, 'the bottom camera does not see the pad where it should be', then='relocate')
+            return self._retry(t, 'the bottom camera does not see the pad where it should be', then=Phase.RELOCATE)
         if self._lost(t, est) and t - self._lost_since >= self.c.blind_time:
-            return self._retry(t, 'the bottom camera does not see the pad', then='relocate')
+            return self._retry(t, 'the bottom camera does not see the pad', then=Phase.RELOCATE)
         error = float(np.linalg.norm(est.position[:2]))
         still = error < self.c.acceptance_radius and np.linalg.norm(est.velocity[:2]) < self.c.still_speed
         self._still_since = (self._still_since or t) if still else None
         if still and est.sigma < self.c.descend_sigma_max and t - self._still_since >= self.c.still_time:
-            self._enter('descend', t, 'centred and still')
+            self._enter(Phase.DESCEND, t, 'centred and still')
             return HOVER
         # Keep the heading while flying blind: turning then adds to the dead-reckoning error (a run turned 0.6 rad
         # over the blind stretch and arrived 25 cm off, its flow bias estimate spoilt by the correcting fix).
@@ -528,7 +563,7 @@ class LandingController:
 
     def _relocate(self, t, est, drone_state):
         if est is not None and est.sigma < self.c.lost_sigma * 0.75:
-            self._enter('align', t, 'pad found again')
+            self._enter(Phase.ALIGN, t, 'pad found again')
             return HOVER
         if self._timed_out(t, self.c.relocate_timeout) or est is None:
             return HOVER
@@ -559,7 +594,7 @@ class LandingController:
         z = est.position[2]
         gate = self._gate(est)
         if z < c.cutoff_height and gate is None:
-            self._enter('touchdown', t, f'centred at {z:.2f} m ({100 * error:.1f} cm, '
+            self._enter(Phase.TOUCHDOWN, t, f'centred at {z:.2f} m ({100 * error:.1f} cm, '
                                         f'{100 * float(np.linalg.norm(est.velocity[:2])):.0f} cm/s)')
             return HOVER
         scale = float(np.clip(1.0 - error / (1.5 * c.acceptance_radius), 0.0, 1.0))
@@ -596,10 +631,10 @@ class LandingController:
         """Down from the cut-off height at final_descent_rate, holding the position on the filter, and the land
         command at land_height, where the drone's own landing manoeuvre has only centimetres to fall."""
         if drone_state == 'landed':
-            self._enter('landed', t, 'the drone reports landed')
+            self._enter(Phase.LANDED, t, 'the drone reports landed')
             return HOVER
         if self._land_sent_at is None and (est is None or self._height_ahead(est) < self.c.land_height):
-            self._actions.append('land')
+            self._actions.append(Action.LAND)
             self._land_sent_at = t
         if self._land_sent_at is None:  # the hold point's view offset shrinks to nothing on the way down
             c = self.c
@@ -611,7 +646,7 @@ class LandingController:
             target[:2] -= c.touchdown_lead * est.velocity[:2]
             return self._fly(est, target, self._pad_yaw(est), climb_rate=-c.final_descent_rate)
         if t - self._land_sent_at > self.c.touchdown_timeout:
-            self._actions.append('land')  # ask again
+            self._actions.append(Action.LAND)  # ask again
             self._land_sent_at = t
         return HOVER
 
@@ -661,11 +696,11 @@ class LandingController:
         self._unseen_since = self._unseen_since or t
         return t - self._unseen_since >= self.c.lost_hold
 
-    def _retry(self, t: float, why: str, then: str = 'align') -> Command:
+    def _retry(self, t: float, why: str, then: Phase = Phase.ALIGN) -> Command:
         """Another try (align again, or relocate) while retries last; abort when they are used up."""
         self.retries += 1
         if self.retries > self.c.max_retries:
-            self._enter('aborted', t, f'{why}; {self.c.max_retries} retries used')
+            self._enter(Phase.ABORTED, t, f'{why}; {self.c.max_retries} retries used')
         else:
             self._enter(then, t, f'{why}: retry {self.retries} of {self.c.max_retries}')
         return HOVER
