@@ -76,7 +76,8 @@ class FilterConfig:
                                        'percent)', low=1e-4, high=1.0)
     scale_noise: float = param(0.002, "random walk of the flow's scale error", unit='1/sqrt(s)', low=0.0, high=1.0,
                                live=True)
-    imu_max_gap: float = param(0.1, 'an IMU sample further than this from a step is not used', unit='s', low=0.001,
+    imu_max_age: float = param(0.1, 'largest gap between a step and the IMU sample it uses (aruco_pose has the same '
+                               'name for images)', unit='s', low=0.001,
                                high=5.0, live=True)
     attitude_max_age: float = param(0.5, "the estimate's attitude is the newest sample at most this old (none: "
                                     'nothing published; under load the IMU came up to 0.45 s late)', unit='s',
@@ -333,7 +334,7 @@ class LandingFilter:
         """The checkpoint to go back to for a sample that, had it been there, would have been nearer the time of a
         measurement or of a step's start than the sample used there (which turns the flow and drives the step);
         None if nothing taken so far would change."""
-        gap = self.config.imu_max_gap
+        gap = self.config.imu_max_age
         times = [c[0] for c in self._checkpoints]
         for k in range(bisect.bisect_left(times, sample.t - gap), bisect.bisect_right(times, sample.t + gap)):
             used = self._imu_near(times[k])
@@ -459,4 +460,4 @@ class LandingFilter:
         for j in (i - 1, i):
             if 0 <= j < len(self._imu) and (best is None or abs(self._imu_t[j] - t) < abs(best.t - t)):
                 best = self._imu[j]
-        return best if best is not None and abs(best.t - t) <= self.config.imu_max_gap else None
+        return best if best is not None and abs(best.t - t) <= self.config.imu_max_age else None

@@ -162,7 +162,7 @@ def test_measurements_fused_again_after_a_late_fix_are_counted_once():
 
 def test_the_estimate_keeps_the_newest_attitude_while_the_imu_is_late_and_has_none_after():
     # Under load the IMU reached the filter up to 0.45 s late; its yaw is what turns the offset into a heading.
-    f = LandingFilter(FilterConfig(imu_max_gap=0.1, attitude_max_age=0.5))
+    f = LandingFilter(FilterConfig(imu_max_age=0.1, attitude_max_age=0.5))
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 1.2), np.array([0.0, 0.0, model.G])))
     _start(f, 0.01, (1.0, 2.0, 0.8), 1.5, np.diag([1e-3] * 3 + [1e-3]))
     assert f.estimate(0.05).yaw == pytest.approx(1.5)
@@ -172,7 +172,7 @@ def test_the_estimate_keeps_the_newest_attitude_while_the_imu_is_late_and_has_no
 
 
 def test_the_flow_is_turned_by_the_newest_attitude_and_dropped_without_one():
-    f = LandingFilter(FilterConfig(imu_max_gap=0.1, attitude_max_age=0.5))
+    f = LandingFilter(FilterConfig(imu_max_age=0.1, attitude_max_age=0.5))
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 1.2), None))
     _start(f, 0.0, (1.0, 2.0, 0.8), 1.2, np.diag([1e-3] * 3 + [1e-4]))
     for k in range(1, 9):  # forward at 0.5 m/s, 0.2-0.4 s after the last IMU sample: along the IMU's heading
