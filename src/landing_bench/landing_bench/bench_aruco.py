@@ -14,7 +14,6 @@ corner error of both against the AprilTag library's own corners.
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
@@ -35,6 +34,7 @@ from aruco_pose.pose import SolverConfig
 from scipy.spatial.transform import Rotation
 
 from landing_bringup.approach import marker_visible
+from landing_common.reports import print_and_write
 
 PAPER_HZ = 24.0
 MARKER_ID = 42
@@ -289,11 +289,7 @@ def main(argv=None) -> int:
     photos = photo_rows(Path(args.photos) if args.photos else _fixture_photos())
     data = {'results': results, 'photos': photos, 'arguments': vars(args), 'paper_hz': PAPER_HZ,
             'opencv': cv2.__version__, 'machine': platform.processor() or platform.machine()}
-    print(table(data))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(data, indent=1))
-    print(f'\nwritten {out}')
+    print_and_write(data, table, args.out)
     return 0
 
 

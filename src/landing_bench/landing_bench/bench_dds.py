@@ -8,7 +8,6 @@ import json
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import rclpy
@@ -17,6 +16,7 @@ from rclpy.time import Time
 from sensor_msgs.msg import Image
 
 from landing_bringup.processes import graph_environment
+from landing_common.reports import print_and_write
 
 TOPIC = 'bench_dds/image'
 
@@ -93,9 +93,7 @@ def main(argv=None) -> int:
     results = {'config/fastdds.xml': _run(profiled, args.count, args.rate, args.size),
                'Fast DDS defaults': _run(plain, args.count, args.rate, args.size)}
     data = {'results': results, 'arguments': vars(args)}
-    print(table(data))
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(data, indent=1))
+    print_and_write(data, table, args.out)
     return 0
 
 

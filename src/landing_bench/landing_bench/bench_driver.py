@@ -8,7 +8,6 @@ Imu and Image is matched to the moment its packet or frame left the emulator.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import signal
@@ -28,6 +27,7 @@ from sensor_msgs.msg import Image, Imu
 
 from landing_bringup.processes import executable, free_ports, graph_environment
 from landing_common.quaternions import yaw_of
+from landing_common.reports import print_and_write
 
 BITS, BLOCK = 12, 40
 
@@ -181,11 +181,7 @@ def main(argv=None) -> int:
     data = {'decode_rate_per_s': rate, 'navdata_phase': navdata, 'video_phase': video,
             'video_cpu_fraction': video['driver_cpu_fraction'] - navdata['driver_cpu_fraction'],
             'arguments': vars(args)}
-    print(table(data))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(data, indent=1))
-    print(f'\nwritten {out}')
+    print_and_write(data, table, args.out)
     return 0
 
 

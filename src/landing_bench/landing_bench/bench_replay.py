@@ -26,6 +26,7 @@ from aruco_pose.pad import dictionary_by_name, load_pad
 from landing_bag.bagfile import Bag, decode
 from landing_bag.evaluation import IMAGES
 from landing_bringup.processes import executable
+from landing_common.reports import print_and_write
 
 
 def _one_core() -> set[int]:
@@ -138,11 +139,7 @@ def main(argv=None) -> int:
         o.pop('estimates')
     data = {'real_time_images_per_s': real_time, 'rows': rows, 'offline': offline, 'detector_floor': floor,
             'offline_identical': identical, 'bag': str(bag), 'arguments': vars(args)}
-    print(table(json.loads(json.dumps(data, default=str))))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(data, indent=1, default=str))
-    print(f'written {out}')
+    print_and_write(data, table, args.out)
     return 0
 
 

@@ -10,7 +10,6 @@ pad is under the view, lower down the marker is too foreshortened to decode).
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from types import SimpleNamespace
@@ -22,6 +21,8 @@ from ardrone_sim.emulator import h264_encoder
 from ardrone_sim.scenario import ScenarioError, load_scenario
 from ardrone_sim.scene import CameraScene, load_camera, load_pad
 from aruco_pose.detector import MarkerDetector
+
+from landing_common.reports import print_and_write
 
 HEIGHTS = (0.3, 0.38, 0.5, 0.75, 1.0, 1.3)
 DISTANCES = (1.2, 1.6, 2.0, 2.5, 3.0, 3.5, 4.0)
@@ -110,11 +111,7 @@ def main(argv=None) -> int:
         print(f'bench_search_view: {exc}', file=sys.stderr)
         return 2
     data = {'scenario': args.scenario, 'cells': list(cells.values())}
-    print(table(data))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(data, indent=1))
-    print(f'written {out}')
+    print_and_write(data, table, args.out)
     return 0
 
 

@@ -11,7 +11,6 @@ events and aborts, mean time per phase (per landed trial, so they add up to the 
 touchdown points over the pad, time per phase."""
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -21,6 +20,8 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 import numpy as np
+
+from landing_common.reports import print_and_write
 
 PAD_SIZE = 0.13  # m, the paper's marker, drawn under the touchdown points
 
@@ -188,11 +189,9 @@ def report(sets: dict[str, dict], trials: dict[str, list[dict]], out: Path, pape
     """A finished campaign: the table and its pace printed; the JSON with every trial, and the plots beside it."""
     data = {'sets': sets, 'trials': trials, 'paper': paper, 'arguments': arguments, 'workers': workers,
             'seconds': seconds}
-    print(report_table(data))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(data, indent=1, default=str))
+    print_and_write(data, report_table, out)
     plots = write_plots(sets, trials, out.parent / (out.stem + '_plots'), paper)
-    print(f'written {out} and {", ".join(str(p) for p in plots)}')
+    print(f'plots: {", ".join(str(p) for p in plots)}')
 
 
 def write_plots(sets: dict[str, dict], trials: dict[str, list[dict]], folder: Path, paper: dict) -> list[Path]:

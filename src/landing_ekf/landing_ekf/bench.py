@@ -5,11 +5,11 @@ outliers; the flow velocity carries a bias; IMU and sonar are noisy."""
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from pathlib import Path
 
 import numpy as np
+
+from landing_common.reports import print_and_write
 
 from .baselines import PaperScheme, VisionOnly
 from .flights import SensorConfig, approach_flight, cruise_flight, sensor_events
@@ -68,11 +68,7 @@ def main(argv=None) -> int:
     parser.add_argument('--out', default='runs/bench_ekf.json')
     args = parser.parse_args(argv)
     data = {'results': evaluate(args.flights), 'arguments': vars(args)}
-    print(table(data))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(data, indent=1))
-    print(f'written {out}')
+    print_and_write(data, table, args.out)
     return 0
 
 
