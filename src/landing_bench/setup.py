@@ -26,6 +26,7 @@ setup(
             'bench_dds = landing_bench.bench_dds:main',
             'bench_driver = landing_bench.bench_driver:main',
             'bench_search_view = landing_bench.bench_search_view:main',
+            'bench_blur = landing_bench.bench_blur:main',
             'docs_tables = landing_bench.docs_tables:main',
         ],
     },

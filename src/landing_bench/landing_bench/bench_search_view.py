@@ -39,7 +39,7 @@ def _frames(scene: CameraScene, distance: float, height: float, count: int) -> l
     return frames
 
 
-def _through_h264(frames: list[np.ndarray], fps: float, bitrate: int) -> list[np.ndarray]:
+def through_h264(frames: list[np.ndarray], fps: float, bitrate: int) -> list[np.ndarray]:
     """The frames as the driver gets them: encoded as the simulator encodes them, decoded by PyAV, grey."""
     encoder = h264_encoder(frames[0].shape[1], frames[0].shape[0], fps, bitrate)
     decoder = av.CodecContext.create('h264', 'r')
@@ -51,32 +51,50 @@ def _through_h264(frames: list[np.ndarray], fps: float, bitrate: int) -> list[np
     return grey
 
 
-def measure(scenario_path: str, heights, distances, count: int) -> dict:
-    """Detection counts per gain (the two ends of the scenario's band), height and distance."""
+def front_scenes(scenario_path: str):
+    """The scenario and, per end of its gain band, a function making a fresh 720p front CameraScene at that gain
+    (the scenario's blur, noise and seed); frames go through `as_received` to look as the driver gets them."""
     share = Path(get_package_share_directory('ardrone_sim'))
     sc = load_scenario(scenario_path)
     pad = load_pad(Path(sc.pad) if Path(sc.pad).is_absolute() else share / 'pads' / sc.pad)
     front, bottom = load_camera(share / 'camera' / 'ardrone_front.yaml'), load_camera(share / 'camera' /
                                                                                        'ardrone_bottom.yaml')
     hd = load_camera(share / 'camera' / 'ardrone_front.yaml', 2.0)
+
+    def scene(gain: float) -> CameraScene:
+        return CameraScene(pad, front, bottom, noise=sc.image_noise, seed=sc.seed, front_hd=hd,
+                           codec=lambda: HD_CODEC, exposure=sc.exposure, gain_range=(gain, gain))
+    return sc, hd, {gain: (lambda g=gain: scene(g)) for gain in sorted(set(sc.gain_range))}
+
+
+def as_received(sc, images: list[np.ndarray]) -> list[np.ndarray]:
+    """Rendered frames as the driver gets them: through H.264 at the scenario's bitrate (if it has one), grey."""
+    if sc.video_bitrate > 0:
+        return through_h264(images, sc.video_fps, sc.video_bitrate)
+    return [image[..., 0] for image in images]
+
+
+def detections(detector: MarkerDetector, hd, images: list[np.ndarray]) -> int:
+    """How many of images have a marker found in them (each searched afresh, no tracking)."""
+    found = 0
+    for image in images:
+        detector.reset()
+        found += len(detector.detect(image, hd.K, hd.D)) > 0
+    return found
+
+
+def measure(scenario_path: str, heights, distances, count: int) -> dict:
+    """Detection counts per gain (the two ends of the scenario's band), height and distance."""
+    sc, hd, scenes = front_scenes(scenario_path)
     detector = MarkerDetector('DICT_ARUCO_ORIGINAL')
     table = {}
-    for gain in sorted(set(sc.gain_range)):
+    for gain, scene in scenes.items():
         for height in heights:
             for distance in distances:
-                scene = CameraScene(pad, front, bottom, noise=sc.image_noise, seed=sc.seed, front_hd=hd,
-                                    codec=lambda: HD_CODEC, exposure=sc.exposure, gain_range=(gain, gain))
-                images = _frames(scene, distance, height, count)
-                if sc.video_bitrate > 0:
-                    images = _through_h264(images, sc.video_fps, sc.video_bitrate)
-                else:
-                    images = [image[..., 0] for image in images]
-                found = 0
-                for image in images:
-                    detector.reset()
-                    found += len(detector.detect(image, hd.K, hd.D)) > 0
+                images = as_received(sc, _frames(scene(), distance, height, count))
                 table[f'{gain}/{height}/{distance}'] = {'gain': gain, 'height_m': height, 'distance_m': distance,
-                                                        'frames': len(images), 'detected': found}
+                                                        'frames': len(images),
+                                                        'detected': detections(detector, hd, images)}
     return table
 
 

@@ -32,6 +32,7 @@ TABLES = {
     'bench_sim': 'landing_bench.campaign:report_table',
     'bench_replay': 'landing_bench.bench_replay:table',
     'bench_search_view': 'landing_bench.bench_search_view:table',
+    'bench_blur': 'landing_bench.bench_blur:table',
 }
 # Each node's parameters: its specs, from the config dataclasses that are their one source.
 PARAMETERS = {
