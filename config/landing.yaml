@@ -87,7 +87,6 @@ landing_controller:
   ros__parameters:
     rate: 25.0                    # Hz, control loop
     approach_altitude: 0.75
-    search_altitude: 1.5          # m: relocation climbs here over where the pad should be
     switch_distance: 0.9
     acceptance_radius: 0.08
     retreat_radius: 0.25
@@ -111,6 +110,8 @@ landing_controller:
     front_view_down: 0.35         # rad below the front camera's axis where its view ends, level (21.5 deg, less 1.5)
     front_view_side: 0.45         # rad to each side (29 deg, less 3)
     dropout_time: 3.0             # s a marker lost inside the front view is waited for, the approach going on
+    front_tilt_rate: 0.15         # rad/s: the tilt changes no faster while the front camera reads the marker
+    front_yaw_rate: 0.15          # rad/s: nor turns faster (both: bench_blur, a 12 ms exposure)
     slow_distance: 1.0            # m before the switch distance over which the approach slows down
     kp: 12.0
     ki: 8.0
@@ -144,19 +145,21 @@ landing_controller:
     lost_hold: 1.0
     unseen_sigma: 0.03            # m: a sigma above this in align with the pad in view by the estimate -> relocate
     bottom_view: 0.15             # footprint radius per height: the 130 mm pad whole in the 640x360 bottom view
+    align_view_margin: 0.7        # align comes down from a search height keeping the pad within 70 % of that
     view_ahead: 0.055             # m per m of height: the bottom image's centre lies ahead of the camera
     blind_time: 4.0               # s of dead reckoning in align before relocating (0.9 m at 0.3 m/s is 3 s)
-    relocate_step: 0.25           # m: growth of each relocation square (within the footprint at search_altitude)
-    relocate_look_time: 8.0       # s: relocation first climbs to search_wide_altitude over the pad, looking down
-                                  # and turning in steps (half a turn), then flies the squares
-    relocate_leg_time: 2.5        # s per corner
+    relocate_front_look_time: 4.0 # s: relocation first looks with the front camera at where the pad should be
+                                  # (when it should be 1.2 m or more away),
+    relocate_look_time: 8.0       # s: then climbs to search_wide_altitude over it, looking down and turning in
+                                  # steps (half a turn), then turns with the front camera at the three search heights
+    found_sigma: 0.06             # m: the relocation has found the pad again below this sigma
     max_retries: 3
     estimate_timeout: 0.3
     takeoff_timeout: 10.0
     search_timeout: 90.0          # s: the look, the wide look and three front turns take about 62 s
     approach_timeout: 30.0
     align_timeout: 20.0
-    relocate_timeout: 30.0
+    relocate_timeout: 70.0        # s: the looks and the three turns take about 60 s
     descend_timeout: 20.0
     touchdown_timeout: 6.0
     battery_min: 0.15

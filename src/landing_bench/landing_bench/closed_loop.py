@@ -29,6 +29,8 @@ class Scenario:
     yaw: float = 0.58                  # rad; the paper's drone faces the pad
     landed_start: bool = False
     occlusions: list = field(default_factory=list)   # [(start, end)] of seconds without vision
+    estimate_shift: tuple | None = None  # (t, dx, dy): the estimate jumps by (dx, dy) m at t s, as a filter
+    #                                      restarted on a wrong fix would, until the pad is in view again
     emergency_at: float | None = None
     disconnect: tuple | None = None    # (start, end) of a lost link
     battery_drop_at: float | None = None
@@ -56,8 +58,11 @@ class Outcome:
     aborted: bool
     max_tilt_command: float
     touchdown: tuple | None = None     # m, where it came to rest in landing_pad (x, y)
+    approach_rates: tuple = (0.0, 0.0)  # rad/s, the drone's fastest pitch and turn in the approach (blur), from
+    #                                     SETTLE s into it (the search's turn takes that long to die down)
 
 
+SETTLE = 0.5  # s
 FRONT_FY_720P = 1136.0  # px, the front calibration's focal length at 720p
 PAD_SIZE = 0.13         # m, the paper's marker
 MIN_MARKER_PX = 8.0     # px of foreshortened marker height the detector needs
@@ -103,6 +108,8 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
     queue: list[tuple[float, Estimate]] = []
     dt, steps_per_control = 1.0 / physics_rate, int(round(physics_rate / rate))
     max_tilt, touchdown_t, land_sent, airborne, early_contact = 0.0, None, False, False, False
+    shifted = False
+    approach_pitch = approach_turn = 0.0
     for k in range(int(scenario.duration * physics_rate)):
         t = k * dt
         s = model.state
@@ -128,6 +135,9 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
                 error = error + drift * ctl_dt + rng.normal(0, scenario.walk * math.sqrt(ctl_dt), 3)
                 sigma = math.sqrt(sigma_seen ** 2 + scenario.walk ** 2 * lost_for +
                                   (1.5 * scenario.drift_rate * lost_for) ** 2)
+            if scenario.estimate_shift is not None and not shifted and t >= scenario.estimate_shift[0]:
+                error = error + (*scenario.estimate_shift[1:], 0.0)
+                shifted = True
             velocity = s.velocity + rng.normal(0, 0.02, 3)
             if seen_ever:
                 queue.append((t + scenario.latency, Estimate(t, base + error, velocity, -s.psi +
@@ -156,6 +166,9 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
                 model.emergency()
             if controller.phase in ('landed', 'aborted') and s.mode == 'landed':
                 break
+        if controller.phase == 'approach' and t - controller.since >= SETTLE:
+            approach_pitch = max(approach_pitch, abs(s.theta_rate))
+            approach_turn = max(approach_turn, abs(s.yaw_rate))
         was_flying = s.mode in ('flying', 'hovering', 'landing')
         model.wind = np.asarray(scenario.air.wind, float)
         model.disturbance = gusts.step(dt) if s.mode != 'landed' else np.zeros(2)
@@ -173,4 +186,5 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
     unsafe = early_contact or (landed and err is not None and err > 0.25)
     return Outcome(landed, err, touchdown_t, controller.history, bool(unsafe),
                    controller.phase == 'aborted', max_tilt,
-                   (float(s.position[0]), float(s.position[1])) if s.mode == 'landed' else None)
+                   (float(s.position[0]), float(s.position[1])) if s.mode == 'landed' else None,
+                   (approach_pitch, approach_turn))

@@ -19,6 +19,21 @@ def test_the_papers_start_lands_within_centimetres():
     assert _phases(outcome) == ['search', 'approach', 'align', 'descend', 'touchdown', 'landed']
 
 
+@pytest.mark.parametrize('seed', range(4))
+def test_the_approach_pitches_and_turns_no_faster_than_the_front_camera_reads(seed):
+    """bench_blur's limits: faster, the 12 ms exposure smears the marker 2-3 m away past reading. From random
+    starts (any yaw, so the approach begins with a turn), the drone's own pitch and turn rates in the approach;
+    the tilt follows its 25 Hz staircase of commands a little faster than their mean rate."""
+    config = ControllerConfig()
+    rng = np.random.default_rng(seed)
+    bearing, r = rng.uniform(-math.pi, math.pi), rng.uniform(2.0, 3.5)
+    outcome = simulate(Scenario(start=(r * math.cos(bearing), r * math.sin(bearing), 0.75),
+                                yaw=rng.uniform(-math.pi, math.pi), seed=seed, duration=90.0))
+    pitch, turn = outcome.approach_rates
+    assert 'approach' in _phases(outcome) and outcome.landed
+    assert pitch <= 1.2 * config.front_tilt_rate and turn <= 1.05 * config.front_yaw_rate, (pitch, turn)
+
+
 @pytest.mark.parametrize('seed', range(12))
 def test_random_starts_any_yaw(seed):
     """Where a turn with the front camera finds the pad (1.5-3.2 m away, 0.5-0.9 m up), or right above it."""
@@ -108,6 +123,20 @@ def test_a_relocation_finds_a_pad_the_dead_reckoning_put_40_cm_off():
         start = next(k for k, (_, p) in enumerate(relocated) if p == 'relocate')
         found = relocated[start + 1][0] - relocated[start][0]
         assert found < ControllerConfig().relocate_look_time and outcome.landed and outcome.error < 0.05, found
+
+
+@pytest.mark.parametrize('bearing', [0.0, 1.6, 3.1, 4.7])
+@pytest.mark.parametrize('distance', [1.5, 2.5])
+def test_a_relocation_finds_a_pad_up_to_2_5_m_from_the_estimate(bearing, distance):
+    """In align the estimate jumps `distance` m (a filter restarted on a wrong fix) while the marker is hidden: the
+    drone flies to the wrong place, relocates there, and its front-camera turns find the pad and land on it."""
+    nominal = simulate(Scenario())
+    align_at = next(t for t, p, _ in nominal.phases if p == 'align')
+    shift = (align_at, distance * math.cos(bearing), distance * math.sin(bearing))
+    outcome = simulate(Scenario(occlusions=[(align_at, align_at + 4.0)], estimate_shift=shift, duration=150.0))
+    reasons = [why for _, _, why in outcome.phases]
+    assert any(why.startswith('pad found again') for why in reasons), outcome.phases
+    assert outcome.landed and outcome.error < 0.05, outcome.phases
 
 
 def _align_over_the_pad(sigma_rate):
@@ -219,18 +248,21 @@ def test_a_landing_in_the_gusty_room_lands_within_5_cm():
     assert all(o.landed and not o.unsafe and o.error < 0.05 for o in outcomes), [o.error for o in outcomes]
 
 
+LOST_AT = 1.0  # s into the approach: the drone has pitched forward by then (no faster than front_tilt_rate)
+
+
 def _approach_with_the_marker_lost(position, lost_for: float):
     """An approach from `position` (the drone facing the pad) whose marker is lost (sigma above lost_sigma) for
-    lost_for s, then seen again: the phases after each tick, the actions, and the history."""
+    lost_for s from LOST_AT, then seen again: the phases after each tick, the actions, and the history."""
     from landing_controller.phases import Estimate, LandingController
     controller = LandingController()
     controller.start()
     position = np.asarray(position, float)
     yaw = math.atan2(-position[1], -position[0])
     phases, actions = [], []
-    for k in range(int((lost_for + 1.0) / 0.04)):
+    for k in range(int((LOST_AT + lost_for + 1.0) / 0.04)):
         t = 0.04 * k
-        sigma = 0.2 if 0.2 <= t < 0.2 + lost_for else 0.02
+        sigma = 0.2 if LOST_AT <= t < LOST_AT + lost_for else 0.02
         decision = controller.step(t, Estimate(t, position, np.zeros(3), yaw, sigma), 'flying')
         phases.append(decision.phase)
         actions += decision.actions
@@ -244,15 +276,19 @@ def test_a_marker_lost_for_half_a_second_at_2_m_is_a_dropout_not_a_camera_switch
     assert history[-1][1] == 'approach'
 
 
-def test_a_dropout_that_lasts_hands_over_to_the_bottom_camera_after_dropout_time():
+def test_a_dropout_that_lasts_relocates_with_the_front_camera_after_dropout_time():
+    """2 m out, the bottom camera cannot see the pad: the relocation looks with the front camera first, and the
+    marker's return ends it (back to the approach)."""
     from landing_controller.phases import ControllerConfig
     wait = ControllerConfig().dropout_time
     phases, actions, history = _approach_with_the_marker_lost((-1.7, -1.0, 0.75), lost_for=wait + 0.5)
-    switched = phases.index('align')
-    assert wait < 0.04 * switched - 0.2 < wait + 0.1 and 'camera_bottom' in actions
-    assert 'did not come back' in history[-1][2]
+    relocated = phases.index('relocate')
+    assert wait < 0.04 * relocated - LOST_AT < wait + 0.1 and 'camera_bottom' not in actions, history
+    assert 'did not come back' in history[-2][2] and 'retry 1' in history[-2][2]
+    assert history[-1][1:] == ('approach', 'pad found again (front camera)')
 
 
 def test_a_pad_below_the_front_view_is_a_departure_at_once():
     phases, actions, history = _approach_with_the_marker_lost((-1.0, 0.0, 0.75), lost_for=0.5)  # 37 deg below
-    assert phases.index('align') <= 6 and history[-1][2] == 'the pad left the front view'
+    left = phases.index('align')
+    assert LOST_AT <= 0.04 * left <= LOST_AT + 0.25 and history[-1][2] == 'the pad left the front view'

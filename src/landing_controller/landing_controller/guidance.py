@@ -103,13 +103,17 @@ class RateLimiter:
         self.rate = rate
         self.last = HOVER
 
-    def step(self, command: Command, dt: float) -> Command:
+    def step(self, command: Command, dt: float, tilt_rate: float | None = None) -> Command:
+        """command limited to `rate` a second of change from the last (tilt_rate, if given, limits forward and
+        left further); hover goes through at once (the drone's own hover brakes)."""
         if command.is_hover:
             self.last = HOVER
             return HOVER
         step = self.rate * dt
-        limited = Command(*(float(np.clip(new, old - step, old + step)) for new, old in
+        tilt = step if tilt_rate is None else min(step, tilt_rate * dt)
+        limited = Command(*(float(np.clip(new, old - s, old + s)) for new, old, s in
                             zip((command.forward, command.left, command.up, command.turn_left),
-                                (self.last.forward, self.last.left, self.last.up, self.last.turn_left))))
+                                (self.last.forward, self.last.left, self.last.up, self.last.turn_left),
+                                (tilt, tilt, step, step))))
         self.last = limited
         return limited

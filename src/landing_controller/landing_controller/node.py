@@ -117,6 +117,8 @@ class LandingControllerNode(Node):
         twist = Twist()
         twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.z = c.forward, c.left, c.up, c.turn_left
         self.cmd_pub.publish(twist)
+        for event in decision.events:
+            self.get_logger().info(event)
         if decision.phase != self._phase:
             self.get_logger().info(f'phase {self._phase} -> {decision.phase}: {decision.reason}')
             self._phase = decision.phase

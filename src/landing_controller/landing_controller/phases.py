@@ -2,7 +2,7 @@
 
   idle --start--> takeoff (if landed) --flying--> search --pad estimated--> approach --close, or the pad leaves the
   front view--> align --centred and still--> descend --centred and slow at the cut-off height--> touchdown --landed-->
-  landed
+  landed; relocate (from approach or align) --found again--> approach or align
 
 - search: the marker was never seen. A look ahead with the front camera (`search_look_time`), then over where the
   drone is: a climb to `search_wide_altitude`, turning with the bottom camera, whose footprint then covers the
@@ -14,14 +14,19 @@
   switch distance so the bottom camera picks the pad up without overshooting it. A marker lost while the estimate
   still puts the pad inside the front camera's view (`front_view_down`, tilted by the commanded pitch, and
   `front_view_side`) is a dropout (blur, a person walking past): the approach goes on, facing the pad, for up to
-  `dropout_time` until it comes back; only a pad that has left the view by that geometry (below it, close ahead)
-  hands over to the bottom camera at once.
+  `dropout_time` until it comes back (then a retry: relocate); only a pad that has left the view by that geometry
+  (below it, close ahead) hands over to the bottom camera at once. The tilt changes no faster than
+  `front_tilt_rate` and the turn is capped at `front_yaw_rate` meanwhile: faster, the 12 ms exposure smears the
+  far marker past reading (bench_blur).
 - align: bottom camera; fly over the pad and hold there (coming down from a search height no faster than the pad
   stays in the footprint), yaw along the pad's axes if asked (once the bottom camera sees the pad, not on dead
   reckoning); when the estimate says the bottom camera should see the pad (within `bottom_view` x height of it) but
-  its covariance keeps growing (it does not), or after `blind_time` without seeing it, relocate (a retry): climb to
-  the wide look's height over where the pad should be, where the footprint is largest, then fly squares growing
-  around it at the search height.
+  its covariance keeps growing (it does not), or after `blind_time` without seeing it, relocate (a retry).
+- relocate: find the pad around where the estimate puts it, with the camera that can see it from there: from 1.2 m
+  or more away, first a look with the front camera at where the pad should be (`relocate_front_look_time`); then
+  the wide look over it (the bottom camera from `search_wide_altitude`, turning in steps); then front-camera turns
+  over it at the three search heights. A pad within 2.5 m of the estimate is in one of those views; found again
+  (sigma under `found_sigma`), approach (front camera) or align (bottom).
 - descend: only inside the acceptance radius, only slowly, and only while the estimate is sure; the descent rate is
   scaled by the error and eases to `final_descent_rate` at the cut-off height; outside the retreat radius it climbs
   back to align (a retry). The cut-off height is the touchdown gate: the lowest height where the bottom camera still
@@ -37,7 +42,8 @@
   battery low); the failsafe lands in place or hovers.
 
 Loss handling: no estimate for `estimate_timeout` -> hover; marker lost (covariance above `lost_sigma`) during align
-or descend -> hold `lost_hold` s, then relocate or align again, up to `max_retries` times in all.
+or descend -> hold `lost_hold` s, then relocate or align again; a dropout in the approach that outlasts
+`dropout_time` -> relocate; up to `max_retries` retries in all.
 Guidance flies on the estimate led by its age (the odometry is a few tens of milliseconds old when it arrives), and
 its integral keeps working across align and descend, so a steady wind stays compensated down to the floor.
 Nothing here imports rclpy; node.py feeds it landing/odom, ardrone/state, the battery, the sonar and the drone's flow
@@ -75,8 +81,6 @@ class ControllerConfig:
 
     approach_altitude: float = param(0.75, 'height of the approach, flown to a point above the pad', unit='m',
                                      low=0.3, high=3.0, live=True)
-    search_altitude: float = param(1.5, "height of the relocation's expanding squares", unit='m', low=0.3,
-                                   high=5.0, live=True)
     switch_distance: float = param(0.9, 'horizontal distance from the pad at which the bottom camera takes over',
                                    unit='m', low=0.1, high=5.0, live=True)
     acceptance_radius: float = param(0.08, 'the descent starts only this close to the pad', unit='m', low=0.01,
@@ -123,6 +127,12 @@ class ControllerConfig:
                                    'less 3)', unit='rad', low=0.05, high=1.2, live=True)
     dropout_time: float = param(3.0, 'a marker lost while the pad is inside the front view is waited for this long, '
                                 'flying on', unit='s', low=0.0, high=30.0, live=True)
+    front_tilt_rate: float = param(0.15, 'how fast the tilt may change while the front camera reads the marker (the '
+                                   "approach, the relocation's front look): faster pitching smears the far marker "
+                                   'over the 12 ms exposure (bench_blur)', unit='rad/s', low=0.01, high=5.0,
+                                   live=True)
+    front_yaw_rate: float = param(0.15, 'largest turn rate then (bench_blur)', unit='rad/s', low=0.01, high=5.0,
+                                  live=True)
     slow_distance: float = param(1.0, 'the approach slows to switch_speed over this distance before the switch',
                                  unit='m', low=0.0, high=5.0, live=True)
     kp: float = param(12.0, 'proportional gain over the pad: a gust of 0.1 m/s^2 moves the drone under 1 cm',
@@ -190,16 +200,19 @@ class ControllerConfig:
                                 '0.01)', unit='m', low=0.005, high=1.0, live=True)
     bottom_view: float = param(0.15, "footprint radius per metre of height where the bottom camera sees a pad",
                                unit='m/m', low=0.01, high=2.0, live=True)
+    align_view_margin: float = param(0.7, 'align comes down from a search height no lower than where the pad lies '
+                                     'within this share of the bottom footprint', low=0.1, high=1.0, live=True)
     view_ahead: float = param(0.055, "the bottom image's centre lies this far ahead of the camera per metre of "
                               'height', unit='m/m', low=-0.5, high=0.5, live=True)
     blind_time: float = param(4.0, 'align flies to the pad on dead reckoning this long at most (the switch distance '
                               'at switch_speed is 3 s)', unit='s', low=0.1, high=30.0, live=True)
-    relocate_step: float = param(0.25, 'how much each relocation square grows', unit='m', low=0.05, high=2.0,
-                                 live=True)
     relocate_look_time: float = param(8.0, "the relocation's climb to search_wide_altitude, looking down and "
                                       "turning in steps", unit='s', low=0.0, high=60.0, live=True)
-    relocate_leg_time: float = param(2.5, 'time per corner of the relocation squares', unit='s', low=0.5, high=30.0,
-                                     live=True)
+    relocate_front_look_time: float = param(4.0, "a relocation's first look, with the front camera at where the "
+                                            'pad should be, when the drone is far enough from it for that camera '
+                                            '(1.2 m or more)', unit='s', low=0.0, high=60.0, live=True)
+    found_sigma: float = param(0.06, 'a relocation counts the pad found again below this sigma (under lost_sigma: a '
+                               'fix, not the estimate passing by)', unit='m', low=0.005, high=1.0, live=True)
     max_retries: int = param(3, 'retries (climb back and start over) before aborting', low=0, high=20, live=True)
     estimate_timeout: float = param(0.3, 'an estimate older than this is stale: hover', unit='s', low=0.05,
                                     high=5.0, live=True)
@@ -208,8 +221,8 @@ class ControllerConfig:
                                   unit='s', low=1.0, high=600.0, live=True)
     approach_timeout: float = param(30.0, 'longest approach', unit='s', low=1.0, high=600.0, live=True)
     align_timeout: float = param(20.0, 'longest align', unit='s', low=1.0, high=600.0, live=True)
-    relocate_timeout: float = param(30.0, 'longest relocation (the look, two squares and most of a third)',
-                                    unit='s', low=1.0, high=600.0, live=True)
+    relocate_timeout: float = param(70.0, 'longest relocation (the front look, the wide look and the front turns '
+                                    'at three heights take about 60 s)', unit='s', low=1.0, high=600.0, live=True)
     descend_timeout: float = param(20.0, 'longest descent', unit='s', low=1.0, high=600.0, live=True)
     touchdown_timeout: float = param(6.0, 'longest touchdown', unit='s', low=0.5, high=60.0, live=True)
     battery_min: float = param(0.15, 'below this battery fraction, land now', low=0.0, high=0.9, live=True)
@@ -225,6 +238,8 @@ class ControllerConfig:
         """The cross-checks of the fields; ValueError naming the parameter."""
         if self.retreat_radius <= self.acceptance_radius:
             raise ValueError('parameter retreat_radius: must exceed acceptance_radius')
+        if self.found_sigma >= self.lost_sigma:
+            raise ValueError('parameter found_sigma: must be below lost_sigma')
 
 
 class Phase(str, Enum):
@@ -259,18 +274,22 @@ class Action(str, Enum):
 
 
 FRONT_CAMERA_AHEAD = 0.21  # m: the front camera ahead of base_link (the mounting in config/landing.yaml)
+FRONT_NEAREST = 1.2  # m: the front camera reads the pad no nearer, from any search height (bench_search_view)
+FRONT_READ_BELOW = 0.21  # rad below the horizon where it reads the marker best (10-15 degrees, bench_search_view)
 HOLDING = (Phase.ALIGN, Phase.DESCEND, Phase.TOUCHDOWN)  # phases over the pad: guidance keeps its integral between them
 FLYING_ON_ESTIMATE = (Phase.APPROACH, Phase.ALIGN, Phase.RELOCATE, Phase.DESCEND)  # a stale estimate: hover
 
 
 @dataclass
 class Decision:
-    """What to do now: the command, one-shot actions (takeoff, land, camera_front, camera_bottom), the phase."""
+    """What to do now: the command, one-shot actions (takeoff, land, camera_front, camera_bottom), the phase, and
+    what happened within it worth a log line (a dropout and its end)."""
 
     command: Command
     actions: list[Action]
     phase: Phase
     reason: str = ''
+    events: list[str] = field(default_factory=list)
 
 
 class LandingController:
@@ -287,6 +306,7 @@ class LandingController:
         self.history: list[tuple[float, str, str]] = []
         self.reason = ''
         self._actions: list[str] = []
+        self._events: list[str] = []
         self._start_requested = False
         self._abort_reason: str | None = None
         self._still_since: float | None = None
@@ -304,6 +324,7 @@ class LandingController:
         self._gate_failures = 0
         self._asked: deque[tuple[float, np.ndarray]] = deque()  # (t, horizontal acceleration asked for), pad frame
         self._sent = HOVER  # the command sent last (its pitch tilts the front view)
+        self._relocate_from: np.ndarray | None = None  # where a relocation began, by the estimate (landing_pad)
 
     def reconfigure(self, config: ControllerConfig) -> None:
         """Fly on with another config (a parameter changed in flight): the gains take effect at the next step,
@@ -344,6 +365,7 @@ class LandingController:
         self._last_t = t
         self._dt = dt
         self._actions = []
+        self._events = []
         fresh = None
         if estimate is not None and t - estimate.t <= self.c.estimate_timeout:
             fresh = self._lead(estimate, t)
@@ -365,8 +387,17 @@ class LandingController:
             command = HOVER  # never fly on an estimate that is stale
         if command is HOVER or self.phase == Phase.SEARCH:
             self._remember(t, np.zeros(2))  # hover brakes on the drone's own estimate: nothing to lead with
-        self._sent = self.limiter.step(command, dt)
-        return Decision(self._sent, self._actions, self.phase, self.reason)
+        self._sent = self.limiter.step(command, dt, self._tilt_rate())
+        return Decision(self._sent, self._actions, self.phase, self.reason, self._events)
+
+    def _tilt_rate(self) -> float | None:
+        """How fast the tilt command may change now (fractions of euler_angle_max a second): slower while the
+        front camera reads the marker, as far as the approach and the relocation's look (None: command_rate_limit
+        alone)."""
+        reading = self.phase == Phase.APPROACH or (
+            self.phase == Phase.RELOCATE and self._relocate_from is not None and self._camera == 'front'
+            and self._relocate_stage(self._last_t - self.since)[0] == 'look')
+        return self.c.front_tilt_rate / self.c.limits.euler_angle_max if reading else None
 
     def _remember(self, t: float, accel: np.ndarray) -> None:
         if self._asked and self._asked[-1][0] >= t:
@@ -420,6 +451,7 @@ class LandingController:
         self.phase, self.since, self.reason = phase, t, reason
         self._still_since = self._lost_since = self._unseen_since = self._centring_since = None
         self._land_sent_at: float | None = None
+        self._relocate_from = None
         if not keep_integral:
             for pid in self.pid + self.transit_pid:
                 pid.reset()
@@ -457,15 +489,19 @@ class LandingController:
         if self._timed_out(t, self.c.search_timeout):
             return HOVER
         camera, height, yaw_rate = self._search_stage(t - self.since)
-        if camera != self._camera:
-            self._camera = camera
-            self._actions.append(Action.CAMERA_FRONT if camera == 'front' else Action.CAMERA_BOTTOM)
+        self._use_camera(camera)
         climb = 0.0
         if self._altitude is not None:  # gently: a climb rate that lags its command by a second overshoots
             climb = float(np.clip(self.c.search_kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
                                   self.c.limits.control_vz_max))
         accel, velocity, yaw = self._search_hold()
         return to_command(accel, velocity, yaw, climb, yaw_rate, self.c.limits)
+
+    def _use_camera(self, camera: str) -> None:
+        """Switch the video to camera ('front' or 'bottom') unless it shows that one already."""
+        if camera != self._camera:
+            self._camera = camera
+            self._actions.append(Action.CAMERA_FRONT if camera == 'front' else Action.CAMERA_BOTTOM)
 
     def _search_hold(self) -> tuple[np.ndarray, np.ndarray, float]:
         """(acceleration, velocity, heading) that hold the drone where the search began: a turning drone is not in
@@ -522,21 +558,26 @@ class LandingController:
             self._enter(Phase.ALIGN, t, 'close to the pad')
             return HOVER
         if est.sigma > self.c.lost_sigma:
+            if self._lost_since is None and self._in_front_view(est):
+                self._events.append(f'dropout: the marker is lost {distance:.1f} m from the pad, which should be '
+                                    'in the front view; the approach goes on facing it')
             self._lost_since = self._lost_since or t
             if not self._in_front_view(est):
                 self._enter(Phase.ALIGN, t, 'the pad left the front view')
                 return HOVER
-            if t - self._lost_since > self.c.dropout_time:
-                self._enter(Phase.ALIGN, t, f'the marker did not come back in {self.c.dropout_time:.0f} s')
-                return HOVER
+            if t - self._lost_since > self.c.dropout_time:  # the estimate is wrong, or the view is blocked
+                return self._retry(t, f'the marker did not come back in {self.c.dropout_time:.0f} s',
+                                   then=Phase.RELOCATE)
             # A dropout: the approach goes on facing the pad on the dead-reckoned estimate (braking would pitch the
             # nose up and lift the view off the pad), and the marker comes back into a view that still holds it.
-        else:
+        elif self._lost_since is not None:
+            self._events.append(f'dropout over: the marker is back after {t - self._lost_since:.1f} s')
             self._lost_since = None
         # Slow down towards the switch: at switch_distance no faster than switch_speed.
         slowing = float(np.clip((distance - self.c.switch_distance) / self.c.slow_distance, 0.0, 1.0))
         speed = self.c.switch_speed + slowing * (self.c.approach_speed - self.c.switch_speed)
-        return self._fly(est, np.array([0.0, 0.0, self.c.approach_altitude]), facing, speed=speed)
+        return self._fly(est, np.array([0.0, 0.0, self.c.approach_altitude]), facing, speed=speed,
+                         max_turn=self.c.front_yaw_rate)
 
     def _align(self, t, est, drone_state):
         if self._timed_out(t, self.c.align_timeout) or est is None:
@@ -555,32 +596,77 @@ class LandingController:
         # over the blind stretch and arrived 25 cm off, its flow bias estimate spoilt by the correcting fix).
         yaw = self._pad_yaw(est) if est.sigma <= self.c.lost_sigma else None
         # Coming down from a search height: no lower than where the pad stays well inside the footprint.
-        keep = 0.0 if est.sigma > self.c.lost_sigma else error / (0.7 * self.c.bottom_view)
+        keep = 0.0 if est.sigma > self.c.lost_sigma else error / (self.c.align_view_margin * self.c.bottom_view)
         height = max(self.c.approach_altitude, min(est.position[2], keep))
         # No faster than switch_speed: the footprint is about 20 cm across at the approach height, and a drone that
         # crossed it at 0.45 m/s overshot it by 14 cm and was blind again for a second.
         return self._fly(est, np.array([0.0, 0.0, height]), yaw, speed=self.c.switch_speed)
 
     def _relocate(self, t, est, drone_state):
-        if est is not None and est.sigma < self.c.lost_sigma * 0.75:
-            self._enter(Phase.ALIGN, t, 'pad found again')
+        """Find the pad again around where the estimate puts it, with the camera that can see it from there."""
+        if est is not None and est.sigma < self.c.found_sigma:
+            self._enter(Phase.APPROACH if self._camera == 'front' else Phase.ALIGN, t,
+                        f'pad found again ({self._camera} camera)')
             return HOVER
         if self._timed_out(t, self.c.relocate_timeout) or est is None:
             return HOVER
-        # Climb over where the pad should be to the wide look's height (the footprint grows with height: a pad the
-        # dead reckoning put 0.4 m off is in view there; on the way up it may be found sooner), then the corners of
-        # squares growing by relocate_step at the search height: a square's side stays within the bottom footprint
-        # there, so nothing is skipped.
+        if self._relocate_from is None:
+            self._relocate_from = est.position[:2].copy()
+        stage, camera, height = self._relocate_stage(t - self.since)
+        self._use_camera(camera)
         c = self.c
-        elapsed = t - self.since
-        if elapsed < c.relocate_look_time:  # turning in steps: the footprint reaches 11 degrees behind, 17 ahead
-            return self._fly(est, np.array([0.0, 0.0, c.search_wide_altitude]), None,
-                             yaw_rate=self._stepped(elapsed, c.search_wide_yaw_rate))
-        leg = int((elapsed - c.relocate_look_time) / c.relocate_leg_time)
-        corner = [(1, 1), (-1, 1), (-1, -1), (1, -1)][leg % 4]
-        size = c.relocate_step * (1 + leg // 4)
-        target = np.array([size * corner[0], size * corner[1], c.search_altitude])
-        return self._fly(est, target, self._pad_yaw(est))
+        if stage == 'look':  # where the drone is, facing where the pad should be
+            target = np.array([*self._relocate_from, height])
+            return self._fly(est, target, math.atan2(-est.position[1], -est.position[0]),
+                             max_turn=c.front_yaw_rate)
+        # Over where the pad should be, turning in steps: the wide look down (the bottom footprint, about a metre
+        # round from up there, reaches 11 degrees behind the camera and 17 ahead), then the front turns (pads
+        # 1.2-4 m away, each height its own band).
+        rate = c.search_wide_yaw_rate if camera == 'bottom' else c.search_yaw_rate
+        into = t - self.since - self._relocate_started(stage)
+        return self._fly(est, np.array([0.0, 0.0, height]), None, yaw_rate=self._stepped(into, rate))
+
+    def _relocate_stage(self, elapsed: float) -> tuple[str, str, float]:
+        """(stage, camera, height) of the relocation at `elapsed` s: a look with the front camera from where the
+        drone is (when the pad should be 1.2 m or more away), the wide look over the estimate, then front turns
+        over it at the far, middle and low search heights, over and over. A pad within 2.5 m of the estimate is
+        under the wide look or in the band of one of the turns."""
+        c = self.c
+        look = self._front_look_height()
+        starts = self._relocate_starts(look is not None)
+        if elapsed < starts['wide']:
+            return 'look', 'front', look
+        if elapsed < starts['turns']:
+            return 'wide', 'bottom', c.search_wide_altitude
+        k = int((elapsed - starts['turns']) // (c.search_climb_time + self._turn_time(c.search_yaw_rate)))
+        return f'turn {k}', 'front', (c.search_far_altitude, c.search_mid_altitude, c.search_low_altitude)[k % 3]
+
+    def _relocate_starts(self, looks: bool) -> dict[str, float]:
+        """When the relocation's wide look and front turns begin (s into it): the wide look is given the flight
+        from where the relocation began to over the estimate besides relocate_look_time."""
+        c = self.c
+        wide = c.relocate_front_look_time if looks else 0.0
+        flight = float(np.linalg.norm(self._relocate_from)) / c.approach_speed
+        return {'wide': wide, 'turns': wide + flight + c.relocate_look_time}
+
+    def _relocate_started(self, stage: str) -> float:
+        """Seconds into the relocation at which `stage` ('wide' or 'turn K') began, for its stepped turn."""
+        c = self.c
+        starts = self._relocate_starts(self._front_look_height() is not None)
+        if stage == 'wide':  # turning from the start: the footprint grows on the way up
+            return starts['wide']
+        k = int(stage.split()[1])
+        return starts['turns'] + k * (c.search_climb_time + self._turn_time(c.search_yaw_rate)) + c.search_climb_time
+
+    def _front_look_height(self) -> float | None:
+        """The search height from which the front camera best reads a pad as far off as the estimate put it when
+        the relocation began (the marker reads about 12 degrees below the horizon, bench_search_view); None when
+        it is nearer than 1.2 m, where the front camera does not read it from any of them."""
+        ahead = float(np.linalg.norm(self._relocate_from)) - FRONT_CAMERA_AHEAD
+        if ahead < FRONT_NEAREST - FRONT_CAMERA_AHEAD:
+            return None
+        heights = (self.c.search_far_altitude, self.c.search_mid_altitude, self.c.search_low_altitude)
+        return min(heights, key=lambda h: abs(math.atan2(h, ahead) - FRONT_READ_BELOW))
 
     def _descend(self, t, est, drone_state):
         if self._timed_out(t, self.c.descend_timeout) or est is None:
@@ -711,9 +797,10 @@ class LandingController:
         return round(est.yaw / (math.pi / 2)) * (math.pi / 2)  # the nearest of the pad's axes
 
     def _fly(self, est: Estimate, target: np.ndarray, yaw: float | None, climb_rate: float | None = None,
-             speed: float | None = None, yaw_rate: float | None = None) -> Command:
+             speed: float | None = None, yaw_rate: float | None = None, max_turn: float | None = None) -> Command:
         """PID towards target (landing_pad), facing yaw (None: keep) or turning at yaw_rate, at climb_rate (None:
-        hold target height), no faster than speed (None: approach_speed)."""
+        hold target height), no faster than speed (None: approach_speed), turning towards yaw no faster than
+        max_turn (rad/s; None: as fast as kp_yaw asks)."""
         c = self.c
         error = target[:2] - est.position[:2]
         norm = float(np.linalg.norm(error))
@@ -732,4 +819,6 @@ class LandingController:
                                        c.limits.control_vz_max))
         if yaw_rate is None:
             yaw_rate = 0.0 if yaw is None else c.kp_yaw * math.remainder(yaw - est.yaw, 2 * math.pi)
+            if max_turn is not None:
+                yaw_rate = float(np.clip(yaw_rate, -max_turn, max_turn))
         return to_command(accel, est.velocity, est.yaw, climb_rate, yaw_rate, c.limits)
