@@ -1,9 +1,11 @@
 """Whole simulated landings through the real graph, each node its own process, started by the orchestrator."""
 import json
+import math
 import os
 import signal
 import subprocess
 import time
+from pathlib import Path
 
 from conftest import WORKSPACE, installed
 
@@ -31,9 +33,34 @@ def test_the_paper_scenario_lands_end_to_end(tmp_path, domain_id):
     phases = [p for _, p in summary['phases']]
     assert phases[-1] == 'landed' and {'approach', 'align', 'descend', 'touchdown'} <= set(phases)
     assert summary['landing_error_m'] < 0.05 and summary['time_s'] < 20.0
+    # the controller's phase changes with their reasons, from its log (/rosout)
+    assert any(text.startswith('phase approach -> align: ') for _, text in summary['events']), summary['events']
     assert (folder / 'xyz.png').stat().st_size > 10_000 and (folder / 'top_down.png').exists()
     for log in ('sim', 'driver', 'aruco_pose', 'landing_ekf', 'landing_controller'):
         assert (folder / f'{log}.log').exists()
+
+
+def test_the_marker_hidden_from_the_front_camera_for_half_a_second_at_2_m_is_flown_through(tmp_path):
+    """Issue 18's dropout, in lockstep (the same landing under any load): the indoor room and camera, the front
+    camera's view of the marker hidden for 0.5 s from where the drone first comes within 2 m of the pad. The approach
+    goes on facing the pad; the bottom camera takes over only close to it."""
+    scenario = tmp_path / 'hidden.yaml'
+    scenario.write_text((Path(WORKSPACE) / 'config' / 'sim' / 'indoor.yaml').read_text() +
+                        '\nocclusions: [{at: 0.0, duration: 0.5, camera: front, within: 2.0}]\n')
+    run = subprocess.run([installed('landing_bringup', 'land'), '--lockstep', '--scenario', str(scenario),
+                          '--timeout', '60', '--runs-dir', str(tmp_path), '--no-plots', '--quiet'],
+                         capture_output=True, text=True, timeout=300, cwd=WORKSPACE)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    report = json.loads((next(tmp_path.glob('lockstep-*')) / 'report.json').read_text())
+    summary, series = report['summary'], report['series']
+    assert summary['landing_error_m'] < 0.05
+    truth = series['truth']
+    hidden_at = next(r[0] for r in truth if math.hypot(r[1], r[2]) <= 2.0)
+    assert [p for t, p in summary['phases'] if t <= hidden_at][-1] == 'approach'
+    assert not [v for v in series['vision'] if hidden_at + 0.05 < v[0] < hidden_at + 0.45]  # it was hidden
+    switch = next((t, text) for t, text in summary['events'] if text.startswith('phase approach -> '))
+    at = min(truth, key=lambda r: abs(r[0] - switch[0]))
+    assert switch[1] == 'phase approach -> align: close to the pad' and math.hypot(at[1], at[2]) < 1.2, switch
 
 
 def test_on_the_simulators_clock_at_half_real_time_it_lands_in_simulated_seconds(tmp_path, domain_id):

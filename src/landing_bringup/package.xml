@@ -17,6 +17,7 @@
   <exec_depend>landing_controller</exec_depend>
   <exec_depend>landing_bag</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>

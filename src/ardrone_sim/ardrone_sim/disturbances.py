@@ -1,7 +1,9 @@
 """What a scenario does to the drone while it flies: gusts of wind, marker occlusion windows and navdata dropouts.
 
 Each is a window of `duration` seconds starting `at` seconds after the flight clock starts: the first progressive
-command (PCMD with the progressive flag) the drone receives, which is when a landing starts moving it.
+command (PCMD with the progressive flag) the drone receives, which is when a landing starts moving it. An occlusion
+with `within` starts `at` seconds after the drone first comes that close to the pad instead (a marker hidden at a
+place of the approach, whatever the time it takes to get there).
 """
 from __future__ import annotations
 
@@ -36,6 +38,7 @@ class Gust(Window):
 class Occlusion(Window):
     """A window in which a camera does not see the pad's markers."""
     camera: str = 'both'           # front, bottom or both: that camera sees the pad without its markers
+    within: float | None = None    # m: from the drone's first coming this close to the pad (horizontally)
 
 
 @dataclass(frozen=True)
@@ -62,6 +65,9 @@ def _window(kind: type, name: str, entry, k: int) -> Window:
         values['velocity'] = tuple(float(v) for v in velocity)
     if kind is Occlusion and values.get('camera', 'both') not in CAMERAS:
         raise DisturbanceError(f'{where}: camera must be one of {", ".join(CAMERAS)}')
+    within = values.get('within')
+    if kind is Occlusion and within is not None and (not isinstance(within, (int, float)) or within <= 0):
+        raise DisturbanceError(f'{where}: within must be a distance in m > 0')
     return kind(**values)
 
 
@@ -71,6 +77,7 @@ class Disturbances:
     gusts: list = field(default_factory=list)
     occlusions: list = field(default_factory=list)
     navdata_dropouts: list = field(default_factory=list)
+    _reached: dict = field(default_factory=dict, repr=False, compare=False)  # occlusion index -> flight time
 
     @classmethod
     def parse(cls, gusts, occlusions, navdata_dropouts) -> Disturbances:
@@ -92,10 +99,22 @@ class Disturbances:
                 total += gust.velocity
         return total
 
-    def occluded(self, channel: int, t: float | None) -> bool:
-        """Whether camera channel (0 front, 1 bottom) sees the markers hidden at flight time t."""
+    def occluded(self, channel: int, t: float | None, distance: float | None = None) -> bool:
+        """Whether camera channel (0 front, 1 bottom) sees the markers hidden at flight time t, the drone distance
+        m from the pad (horizontally; an occlusion with `within` starts from its first frame that close)."""
         camera = ('front', 'bottom')[channel]
-        return any(o.active(t) and o.camera in (camera, 'both') for o in self.occlusions)
+        hidden = False
+        for k, o in enumerate(self.occlusions):
+            if o.within is not None and k not in self._reached and t is not None and distance is not None \
+                    and distance <= o.within:
+                self._reached[k] = t
+            if o.camera not in (camera, 'both'):
+                continue
+            if o.within is None:
+                hidden = hidden or o.active(t)
+            elif k in self._reached:
+                hidden = hidden or o.active(t - self._reached[k])
+        return hidden
 
     def navdata_lost(self, t: float | None) -> bool:
         return any(d.active(t) for d in self.navdata_dropouts)

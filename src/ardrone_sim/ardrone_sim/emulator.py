@@ -434,7 +434,8 @@ class DroneEmulator:
         channel = int(self.settings.get('video:video_channel', '0'))
         with self.lock:
             state = copy.deepcopy(self.model.state)
-        markers = not self.config.disturbances.occluded(channel, self.flight_time())
+        distance = float(np.hypot(*state.position[:2]))
+        markers = not self.config.disturbances.occluded(channel, self.flight_time(), distance)
         return latency, Shot(self.clock(), channel, state, markers, dict(self.settings))
 
     def develop(self, shot: Shot) -> list[bytes]:

@@ -27,6 +27,7 @@ def test_the_shipped_scenarios_load_with_their_disturbances():
     ('gusts: [{at: 1, duration: 2, velocity: [1]}]', 'gusts[0]: velocity'),
     ('occlusions: [{at: 1, duration: 2}, {at: -1, duration: 1}]', 'occlusions[1]: at'),
     ('occlusions: [{at: 1, duration: 2, camera: left}]', 'occlusions[0]: camera'),
+    ('occlusions: [{at: 0, duration: 2, within: -1}]', 'occlusions[0]: within'),
     ('navdata_dropouts: {at: 1, duration: 2}', 'navdata_dropouts must be a list'),
     ('navdata_dropout: []', "unknown key 'navdata_dropout'"),
     ('video_fps: fast', 'video_fps must be a float'),
@@ -42,6 +43,14 @@ def test_windows_and_their_sum():
     assert np.allclose(d.wind(2.5), (0.5, -0.3)) and np.allclose(d.wind(3.5), (0.0, -0.3))
     assert d.occluded(1, 1.5) and not d.occluded(0, 1.5) and not d.occluded(1, 2.0)
     assert d.navdata_lost(5.2) and not d.navdata_lost(5.5)
+
+
+def test_an_occlusion_within_a_distance_starts_where_the_drone_first_comes_that_close():
+    d = Disturbances([], [Occlusion(0.2, 0.5, 'front', within=2.0)], [])
+    assert not d.occluded(0, 3.0, 2.5) and not d.occluded(0, 4.0, 2.1)
+    assert not d.occluded(1, 5.0, 1.9)  # the bottom camera's frame still starts the window: 5.0 s
+    assert not d.occluded(0, 5.1, 1.8) and d.occluded(0, 5.3, 1.7) and d.occluded(0, 5.6, 1.5)
+    assert not d.occluded(1, 5.3, 1.7) and not d.occluded(0, 5.8, 1.2) and not d.occluded(0, 9.0, 2.2)
 
 
 def test_a_gust_pushes_a_hovering_drone_downwind():

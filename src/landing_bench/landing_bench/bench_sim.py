@@ -72,9 +72,11 @@ def as_trial(summary: dict) -> dict:
     """A land report's summary as a campaign trial (a run that left no report counts as unsafe)."""
     landed = summary.get('exit_code') == 0 and summary.get('landing_error_m') is not None
     unsafe = list(summary.get('unsafe') or []) or ([] if summary.get('phases') else ['no report'])
+    events = summary.get('events') or []
     return {'landed': landed, 'error_m': summary.get('landing_error_m'), 'time_s': summary.get('time_s'),
             'touchdown': summary.get('touchdown_m'), 'unsafe': unsafe, 'aborted': summary.get('outcome') == 'aborted',
-            'phases': summary.get('phases') or [],
+            'phases': summary.get('phases') or [], 'events': events,
+            'dropouts': sum(text.startswith('dropout:') for _, text in events),
             **{k: summary.get(k) for k in ('outcome', 'exit_code', 'scenario', 'kept')}}
 
 

@@ -125,8 +125,10 @@ def _percentiles(values: list[float]) -> dict | None:
 
 def summarise(trials: list[dict]) -> dict:
     """A set of trials, each {landed, error_m, time_s, touchdown [x, y], unsafe (list of events), aborted,
-    phases [(t, phase)], failed (an error, if the trial raised)}, as the figures a campaign reports."""
+    phases [(t, phase)], failed (an error, if the trial raised), dropouts (front-camera dropouts, if counted)}, as
+    the figures a campaign reports."""
     landed = [t for t in trials if t.get('landed')]
+    counted = [t for t in trials if t.get('dropouts') is not None]
     low, high = wilson(len(landed), len(trials))
     per_phase = defaultdict(list)
     for t in landed:
@@ -145,7 +147,10 @@ def summarise(trials: list[dict]) -> dict:
             'error_m': _percentiles([t['error_m'] for t in landed if t.get('error_m') is not None]),
             'time_s': _percentiles([t['time_s'] for t in landed if t.get('time_s') is not None]),
             'phase_mean_s': {k: float(np.sum(v)) / len(landed) for k, v in per_phase.items()},  # they add up
-            'phase_s': {k: [float(x) for x in v] for k, v in per_phase.items()}}
+            'phase_s': {k: [float(x) for x in v] for k, v in per_phase.items()},
+            'dropouts': None if not counted else {
+                'total': sum(t['dropouts'] for t in counted), 'trials': sum(t['dropouts'] > 0 for t in counted),
+                'aborted_after': sum(t['dropouts'] > 0 and bool(t.get('aborted')) for t in counted)}}
 
 
 def table(sets: dict[str, dict], paper: dict) -> str:
@@ -172,6 +177,10 @@ def table(sets: dict[str, dict], paper: dict) -> str:
         if r['phase_mean_s']:
             lines.append(f'{name}: mean time per phase ' +
                          ', '.join(f'{k} {v:.1f} s' for k, v in r['phase_mean_s'].items()))
+        drops = r.get('dropouts')
+        if drops:
+            lines.append(f"{name}: front-camera dropouts {drops['total']} in {drops['trials']} trials, "
+                         f"aborted after one {drops['aborted_after']}")
         for error in r['failed'][:3]:
             lines.append(f'{name}: a trial failed: {error}')
     return '\n'.join(lines)

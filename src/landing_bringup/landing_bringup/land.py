@@ -30,6 +30,7 @@ from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import PoseStamped, Twist
 from landing_bag.evaluation import odometry_row
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Log
 from landing_common.signals import stop_on_signals
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -113,6 +114,9 @@ def parse_args(argv):
     return args
 
 
+EVENT_PREFIXES = ('phase ', 'dropout')  # the controller's log lines a report keeps (landing_controller.node)
+
+
 class Monitor:
     """This process's node: records phases, estimates, vision, truth and commands; calls landing/start."""
 
@@ -122,7 +126,7 @@ class Monitor:
         overrides = [Parameter('use_sim_time', Parameter.Type.BOOL, real_time_factor is not None)]
         self.node = rclpy.create_node('landing_orchestrator', parameter_overrides=overrides)
         self._sim_time = real_time_factor is not None
-        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': []}
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': []}
         self.state = None
         n = self.node
         # Messages without a header are put at the time their publisher sent them (DDS's source timestamp), not
@@ -130,6 +134,7 @@ class Monitor:
         # read as ground contact before it.
         n.create_subscription(String, 'landing/phase', lambda m, info: self._phase(m.data, self._sent_at(info)), 10)
         n.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'state', m.data), 10)
+        n.create_subscription(Log, '/rosout', self._log, 100)
         n.create_subscription(Odometry, 'landing/odom', lambda m: self._odometry('odom', m), 10)
         n.create_subscription(Odometry, 'sim/ground_truth', lambda m: self._odometry('truth', m), 10)
         n.create_subscription(PoseStamped, 'aruco_pose/pose', self._vision, 10)
@@ -153,6 +158,12 @@ class Monitor:
     def _phase(self, phase: str, t: float) -> None:
         if not self.series['phase'] or self.series['phase'][-1][1] != phase:
             self.series['phase'].append((t, phase))
+
+    def _log(self, msg: Log) -> None:
+        """The controller's phase changes and dropouts, with their reasons, from its log."""
+        if msg.name == 'landing_controller' and msg.msg.startswith(EVENT_PREFIXES):
+            t = self.now() - (self.node.get_clock().now() - Time.from_msg(msg.stamp)).nanoseconds * 1e-9
+            self.series['events'].append((t, msg.msg))
 
     def _vision(self, msg: PoseStamped) -> None:
         """Recorded at the image's capture time, not its (75-200 ms later) arrival."""
@@ -459,7 +470,8 @@ def _report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict |
                'landing_error_m': None if error is None else round(error, 4), 'touchdown_m': touchdown,
                'unsafe': unsafe_events(s, error),
                'time_s': None if start is None or end is None else round(end - start, 2),
-               'phases': [(round(t, 2), p) for t, p in phases]}
+               'phases': [(round(t, 2), p) for t, p in phases],
+               'events': [(round(t, 2), e) for t, e in s.get('events', [])]}
     run_dir.mkdir(parents=True, exist_ok=True)
     report = {'summary': summary, 'series': s, 'arguments': vars(args), **(extra or {})}
     (run_dir / 'report.json').write_text(json.dumps(report, default=str))

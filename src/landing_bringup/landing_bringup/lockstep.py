@@ -93,7 +93,7 @@ class Lockstep:
         self.ekf_period = 1.0 / self.cores.rate
         self.readings = {'estimate': None, 'state': None, 'battery': None, 'altitude': None, 'flow': None,
                          'heading': None}
-        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': []}
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': []}
         self.counters = {'navdata': 0, 'navdata_thinned': 0, 'navdata_rejected': 0, 'frames': 0,
                          'frames_dropped_switching': 0}
         self._video: list[tuple[float, Future]] = []  # (arrival time, its PaVE frames), in capture order
@@ -255,8 +255,11 @@ class Lockstep:
         c = decision.command
         self.link.set_command(conversions.pcmd_from_twist(c.forward, c.left, c.up, 0.0, 0.0, c.turn_left), self.t)
         self.series['cmd'].append((self.t, c.forward, c.left, c.up, c.turn_left))
+        self.series['events'] += [(self.t, event) for event in decision.events]
         if not self.series['phase'] or self.series['phase'][-1][1] != decision.phase:
+            before = self.series['phase'][-1][1] if self.series['phase'] else None
             self.series['phase'].append((self.t, decision.phase))
+            self.series['events'].append((self.t, f'phase {before} -> {decision.phase}: {decision.reason}'))
 
     def result(self, outcome: str, code: int) -> Result:
         """The landing so far, ended with outcome (land's words) and exit code."""
