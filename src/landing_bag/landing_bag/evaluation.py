@@ -10,6 +10,7 @@ import numpy as np
 from landing_common.quaternions import yaw_of
 
 from .bagfile import Bag, BagMessage, decode
+from .series import Command, Fix, Odometry, PhaseChange
 
 IMAGES = '/ardrone/image_raw'
 TOPICS = {'/landing/phase': 'phase', '/landing/odom': 'odom', '/sim/ground_truth': 'truth',
@@ -20,12 +21,12 @@ def _stamp(header) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
-def odometry_row(t: float, msg) -> tuple:
-    """Position, yaw, body velocity (x, y) and the x position sigma: the row land's report keeps."""
+def odometry_row(t: float, msg) -> Odometry:
+    """An Odometry message as the row land's report keeps (an infinite covariance: the simulator's emergency)."""
     p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
-    yaw = yaw_of(q)
     var = float(msg.pose.covariance[0])
-    return t, p.x, p.y, p.z, yaw, v.x, v.y, math.sqrt(var) if math.isfinite(var) and var >= 0 else None
+    finite = math.isfinite(var) and var >= 0
+    return Odometry(t, p.x, p.y, p.z, yaw_of(q), v.x, v.y, math.sqrt(var) if finite else None, math.isinf(var))
 
 
 def read_series(bag: Bag, origin: int | None = None) -> tuple[dict, dict, int]:
@@ -56,13 +57,13 @@ def _add(series: dict, latency: dict, key: str, m: BagMessage, start: int) -> No
     msg = decode(m)
     received = (m.timestamp - start) * 1e-9
     if key == 'phase':
-        if not series['phase'] or series['phase'][-1][1] != msg.data:
-            series['phase'].append((received, msg.data))
+        if not series['phase'] or series['phase'][-1].phase != msg.data:
+            series['phase'].append(PhaseChange(received, msg.data))
     elif key == 'cmd':
-        series['cmd'].append((received, msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.z))
+        series['cmd'].append(Command(received, msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.z))
     elif key == 'vision':
         t = (_stamp(msg.header) - start) * 1e-9
-        series['vision'].append((t, msg.pose.position.x, msg.pose.position.y, msg.pose.position.z))
+        series['vision'].append(Fix(t, msg.pose.position.x, msg.pose.position.y, msg.pose.position.z))
         latency['vision'].append(received - t)
     else:
         t = (_stamp(msg.header) - start) * 1e-9
@@ -79,18 +80,18 @@ def _stats(values, scale: float = 1.0) -> dict | None:
             'p95': round(float(np.percentile(v, 95)), 4), 'max': round(float(v.max()), 4), 'n': int(v.size)}
 
 
-def errors_against_truth(rows: list, truth: list) -> np.ndarray:
-    """Horizontal and vertical error (m) of each row (t, x, y, z, ...) against the truth interpolated at t; rows
-    outside the truth's time span are left out."""
+def errors_against_truth(rows: list[Fix | Odometry], truth: list[Odometry]) -> np.ndarray:
+    """Horizontal and vertical error (m) of each row against the truth interpolated at its time; rows outside the
+    truth's time span are left out."""
     if not rows or len(truth) < 2:
         return np.zeros((0, 2))
-    tt = np.array([r[0] for r in truth])
-    rows = [r for r in rows if tt[0] <= r[0] <= tt[-1]]
+    tt = np.array([r.t for r in truth])
+    rows = [r for r in rows if tt[0] <= r.t <= tt[-1]]
     if not rows:
         return np.zeros((0, 2))
-    t = np.array([r[0] for r in rows])
-    est = np.array([r[1:4] for r in rows], float)
-    ref = np.column_stack([np.interp(t, tt, [r[k] for r in truth]) for k in (1, 2, 3)])
+    t = np.array([r.t for r in rows])
+    est = np.array([(r.x, r.y, r.z) for r in rows], float)
+    ref = np.column_stack([np.interp(t, tt, [getattr(r, k) for r in truth]) for k in 'xyz'])
     d = est - ref
     return np.column_stack([np.hypot(d[:, 0], d[:, 1]), np.abs(d[:, 2])])
 
@@ -102,8 +103,8 @@ def summarise(series: dict, latency: dict, frames: int) -> dict:
     landed = next((t for t, p in phases if p == 'landed'), None)
     landing_error = None
     if landed is not None and series['truth']:
-        x, y = min(series['truth'], key=lambda r: abs(r[0] - landed))[1:3]
-        landing_error = round(math.hypot(x, y), 4)
+        at = min(series['truth'], key=lambda r: abs(r.t - landed))
+        landing_error = round(math.hypot(at.x, at.y), 4)
     vision = errors_against_truth(series['vision'], series['truth'])
     odom = errors_against_truth(series['odom'], series['truth'])
     return {

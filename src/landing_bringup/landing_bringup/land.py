@@ -29,6 +29,7 @@ import rclpy
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import PoseStamped, Twist
 from landing_bag.evaluation import odometry_row
+from landing_bag.series import Command, Event, Fix, PhaseChange, typed
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Log
 from landing_common.signals import stop_on_signals
@@ -141,7 +142,7 @@ class Monitor:
         n.create_subscription(Empty, 'ardrone/land', lambda _, info: self.series['land'].append(self._sent_at(info)),
                               10)
         n.create_subscription(Twist, 'cmd_vel', lambda m, info: self.series['cmd'].append(
-            (self._sent_at(info), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
+            Command(self._sent_at(info), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
         self.start_client = n.create_client(Trigger, 'landing/start')
         self.land_pub = n.create_publisher(Empty, 'ardrone/land', 10)
         self.t0 = None if self._sim_time else time.monotonic()
@@ -156,21 +157,21 @@ class Monitor:
         return 0.0 if self.t0 is None else t - self.t0
 
     def _phase(self, phase: str, t: float) -> None:
-        if not self.series['phase'] or self.series['phase'][-1][1] != phase:
-            self.series['phase'].append((t, phase))
+        if not self.series['phase'] or self.series['phase'][-1].phase != phase:
+            self.series['phase'].append(PhaseChange(t, phase))
 
     def _log(self, msg: Log) -> None:
         """The controller's phase changes and dropouts, with their reasons, from its log."""
         if msg.name == 'landing_controller' and msg.msg.startswith(EVENT_PREFIXES):
             t = self.now() - (self.node.get_clock().now() - Time.from_msg(msg.stamp)).nanoseconds * 1e-9
-            self.series['events'].append((t, msg.msg))
+            self.series['events'].append(Event(t, msg.msg))
 
     def _vision(self, msg: PoseStamped) -> None:
         """Recorded at the image's capture time, not its (75-200 ms later) arrival."""
         t = self._at_stamp(msg.header)
         if t is not None:
             p = msg.pose.position
-            self.series['vision'].append((t, p.x, p.y, p.z))
+            self.series['vision'].append(Fix(t, p.x, p.y, p.z))
 
     def _odometry(self, key: str, msg: Odometry) -> None:
         """Position, then yaw, body velocity (x, y) and the position sigma (x), for the report; at the message's
@@ -195,12 +196,12 @@ class Monitor:
         """Spin until the simulator's truth is in up to `after` (so the landing error is where the drone was then,
         not where a late message last put it), at most `seconds`; at once without a simulator."""
         end = time.monotonic() + seconds
-        while self.series['truth'] and self.series['truth'][-1][0] < after and time.monotonic() < end:
+        while self.series['truth'] and self.series['truth'][-1].t < after and time.monotonic() < end:
             self.spin(0.05)
 
     @property
     def phase(self):
-        return self.series['phase'][-1][1] if self.series['phase'] else None
+        return self.series['phase'][-1].phase if self.series['phase'] else None
 
     def spin(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -418,8 +419,8 @@ def _progress(monitor: Monitor, started: float) -> str:
     source = monitor.series['truth'] or monitor.series['odom']
     where = ''
     if source:
-        x, y, z = source[-1][1:4]
-        where = f' {math.hypot(x, y):5.2f} m from the pad at {z:4.2f} m'
+        at = source[-1]
+        where = f' {math.hypot(at.x, at.y):5.2f} m from the pad at {at.z:4.2f} m'
     return f'{monitor.now() - started:5.1f} s {monitor.phase or "-":10}{where}'
 
 
@@ -435,24 +436,25 @@ GROUND = 0.06         # m: base_link this low is the skids on the ground
 
 def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -> list[str]:
     """What the ground truth shows went dangerously: ground contact before the land command, touching down off the
-    pad, leaving the geofence, an emergency (the simulator's truth then has an infinite covariance)."""
+    pad, leaving the geofence, an emergency."""
+    s = typed(s)
     truth = s['truth']
     events = []
     if not truth:
         return events
     # The first land command; a series without them (an older report, a bag) counts from the touchdown phase.
-    ended = next((t for t, p in s['phase'] if p in ('landed', 'aborted')), math.inf)
+    ended = next((c.t for c in s['phase'] if c.phase in ('landed', 'aborted')), math.inf)
     land_at = min([ended, *s['land']]) if s.get('land') else next(
-        (t for t, p in s['phase'] if p in ('touchdown', 'landed', 'aborted')), math.inf)
-    airborne = next((r[0] for r in truth if r[3] > 0.2), None)
-    if airborne is not None and any(airborne < r[0] < land_at and r[3] < GROUND for r in truth):
+        (c.t for c in s['phase'] if c.phase in ('touchdown', 'landed', 'aborted')), math.inf)
+    airborne = next((r.t for r in truth if r.z > 0.2), None)
+    if airborne is not None and any(airborne < r.t < land_at and r.z < GROUND for r in truth):
         events.append('touched the ground before the land command')
     if landing_error is not None and landing_error > UNSAFE_RADIUS:
         events.append(f'touched down {landing_error:.2f} m from the pad centre')
-    farthest = max(math.hypot(r[1], r[2]) for r in truth)
+    farthest = max(math.hypot(r.x, r.y) for r in truth)
     if farthest > geofence:
         events.append(f'flew {farthest:.1f} m from the pad')
-    if any(r[7] is None for r in truth):
+    if any(r.emergency for r in truth):
         events.append('the drone went into emergency')
     return events
 
@@ -464,8 +466,8 @@ def _report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict |
     end = next((t for t, p in phases if p == 'landed'), None)
     error = touchdown = None
     if code == 0 and s['truth'] and end is not None:  # where the drone was when the controller declared it landed
-        x, y = min(s['truth'], key=lambda r: abs(r[0] - end))[1:3]
-        error, touchdown = math.hypot(x, y), [round(x, 4), round(y, 4)]
+        at = min(s['truth'], key=lambda r: abs(r.t - end))
+        error, touchdown = math.hypot(at.x, at.y), [round(at.x, 4), round(at.y, 4)]
     summary = {'outcome': outcome, 'exit_code': code,
                'landing_error_m': None if error is None else round(error, 4), 'touchdown_m': touchdown,
                'unsafe': unsafe_events(s, error),

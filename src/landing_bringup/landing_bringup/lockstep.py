@@ -33,6 +33,7 @@ from ardrone_sim.emulator import DroneEmulator, Shot
 from ardrone_sim.scenario import load_scenario
 from builtin_interfaces.msg import Time
 from landing_bag.evaluation import odometry_row
+from landing_bag.series import Command, Event, PhaseChange
 from landing_controller.parameters import controller_config
 from landing_controller.parameters import parameter_specs as controller_specs
 from landing_controller.phases import Action, LandingController
@@ -137,8 +138,8 @@ class Lockstep:
                 self.series['truth'].append(odometry_row(self.t, truth_message(self.emulator, _stamp(self.t))))
             if started is not None and self.t >= next_progress:
                 next_progress += PROGRESS_PERIOD
-                x, y, z = self.series['truth'][-1][1:4]
-                where = f' {math.hypot(x, y):5.2f} m from the pad at {z:4.2f} m'
+                at = self.series['truth'][-1]
+                where = f' {math.hypot(at.x, at.y):5.2f} m from the pad at {at.z:4.2f} m'
                 progress(self.t - started, self.controller.phase, where)
             if started is None and self.readings['state'] not in (None, 'disconnected', 'bootstrap', 'unknown'):
                 started = next_progress = self.t + START_AFTER
@@ -254,12 +255,12 @@ class Lockstep:
                     self._configs_before_switch = len(self.link.configs.done)
         c = decision.command
         self.link.set_command(conversions.pcmd_from_twist(c.forward, c.left, c.up, 0.0, 0.0, c.turn_left), self.t)
-        self.series['cmd'].append((self.t, c.forward, c.left, c.up, c.turn_left))
-        self.series['events'] += [(self.t, event) for event in decision.events]
-        if not self.series['phase'] or self.series['phase'][-1][1] != decision.phase:
-            before = self.series['phase'][-1][1] if self.series['phase'] else None
-            self.series['phase'].append((self.t, decision.phase))
-            self.series['events'].append((self.t, f'phase {before} -> {decision.phase}: {decision.reason}'))
+        self.series['cmd'].append(Command(self.t, c.forward, c.left, c.up, c.turn_left))
+        self.series['events'] += [Event(self.t, event) for event in decision.events]
+        if not self.series['phase'] or self.series['phase'][-1].phase != decision.phase:
+            before = self.series['phase'][-1].phase if self.series['phase'] else None
+            self.series['phase'].append(PhaseChange(self.t, decision.phase))
+            self.series['events'].append(Event(self.t, f'phase {before} -> {decision.phase}: {decision.reason}'))
 
     def result(self, outcome: str, code: int) -> Result:
         """The landing so far, ended with outcome (land's words) and exit code."""

@@ -12,6 +12,7 @@ from aruco_pose.stream import PARAMETERS as ARUCO_PARAMETERS
 from aruco_pose.stream import ImageStream, ParameterError, stamp_ns
 from landing_bag.bagfile import TYPESTORE, Bag, decode
 from landing_bag.evaluation import IMAGES, add_message, empty_series
+from landing_bag.series import Fix, Odometry
 from landing_common.parameters import Spec, problems, unknown
 from landing_ekf.inputs import FilterInputs, filter_config, parameter_specs
 
@@ -109,7 +110,7 @@ def rerun(bag: Bag, params_file: str | Path, pad_file: str, origin: int | None =
             tick += step
             _odometry(cores, tick, origin, series)
         for fix in cores.handle(m.topic, decode(m), now):
-            series['vision'].append((fix[0] - origin * 1e-9, *fix[1:]))
+            series['vision'].append(Fix(fix[0] - origin * 1e-9, *fix[1:]))
             latency['vision'].append(now - fix[0])
     series.update(phase=recorded['phase'], truth=recorded['truth'], cmd=recorded['cmd'])
     counters = {'aruco_pose': dict(cores.stream.counters), 'landing_ekf': dict(cores.inputs.counters)}
@@ -121,5 +122,5 @@ def _odometry(cores: Cores, tick: float, origin: int, series: dict) -> None:
     if odom is None:
         return
     sigma = float(odom.pose_covariance[0, 0]) ** 0.5
-    series['odom'].append((tick - origin * 1e-9, *(float(v) for v in odom.position), odom.yaw,
-                           float(odom.linear[0]), float(odom.linear[1]), sigma))
+    series['odom'].append(Odometry(tick - origin * 1e-9, *(float(v) for v in odom.position), odom.yaw,
+                                   float(odom.linear[0]), float(odom.linear[1]), sigma))

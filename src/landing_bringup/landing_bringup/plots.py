@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from landing_bag.series import Command, typed
+
 # Series key -> line style and label; the *_recorded ones are a replay's originals, drawn beside the new estimates.
 LINES = (('truth', 'k-', 'truth'), ('odom_recorded', 'c--', 'filter (recorded)'), ('odom', 'b-', 'filter'),
          ('vision_recorded', 'm.', 'vision (recorded)'), ('vision', 'r.', 'vision'))
@@ -14,17 +16,19 @@ def write_plots(s: dict, run_dir: Path) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+    s = typed(s)
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for i, axis in enumerate('xyz'):
         for key, style, label in LINES:
             if s.get(key):
-                axes[i].plot([r[0] for r in s[key]], [r[i + 1] for r in s[key]], style, label=label, markersize=3)
+                axes[i].plot([r.t for r in s[key]], [getattr(r, axis) for r in s[key]], style, label=label,
+                             markersize=3)
         axes[i].set_ylabel(f'{axis} (m)')
         axes[i].grid(True)
     axes[0].legend()
     if s.get('cmd'):
-        for j, name in enumerate(('forward', 'left', 'up', 'turn')):
-            axes[3].plot([r[0] for r in s['cmd']], [r[j + 1] for r in s['cmd']], label=name)
+        for name in Command._fields[1:]:
+            axes[3].plot([r.t for r in s['cmd']], [getattr(r, name) for r in s['cmd']], label=name)
         axes[3].legend()
     axes[3].set_ylabel('cmd_vel')
     axes[3].set_xlabel('time (s)')
@@ -37,7 +41,7 @@ def write_plots(s: dict, run_dir: Path) -> None:
     fig, ax = plt.subplots(figsize=(6, 6))
     for key, style, label in LINES:
         if s.get(key):
-            ax.plot([r[1] for r in s[key]], [r[2] for r in s[key]], style, label=label, markersize=3)
+            ax.plot([r.x for r in s[key]], [r.y for r in s[key]], style, label=label, markersize=3)
     ax.plot([0], [0], 'gs', markersize=10, label='pad')
     ax.set_aspect('equal')
     ax.grid(True)

@@ -1,12 +1,14 @@
 """What the run report calls unsafe, from the ground truth of a run."""
 import math
 
+from landing_bag.series import Odometry
+
 from landing_bringup.land import unsafe_events
 
 
 def _truth(points):
-    """Rows as the report keeps them: t, x, y, z, yaw, vx, vy, sigma (None: the drone in emergency)."""
-    return [(t, x, y, z, 0.0, 0.0, 0.0, 0.0) for t, x, y, z in points]
+    """Rows as the report keeps them."""
+    return [Odometry(t, x, y, z, 0.0, 0.0, 0.0, 0.0) for t, x, y, z in points]
 
 
 def _series(points, phases):
@@ -22,10 +24,18 @@ def test_a_clean_landing_is_safe():
 def test_ground_contact_before_the_land_command_a_miss_a_fly_away_and_an_emergency():
     s = _series([(0, -2, -1, 0.8), (3, -1, 0, 0.05), (4, 6, 0, 0.8), (9, 0.4, 0, 0.05)],
                 [(0, 'idle'), (1, 'approach'), (8.5, 'touchdown'), (9.5, 'landed')])
-    s['truth'][1] = s['truth'][1][:7] + (None,)
+    s['truth'][1] = s['truth'][1]._replace(sigma=None, emergency=True)
     events = unsafe_events(s, math.hypot(0.4, 0.0))
     assert events == ['touched the ground before the land command', 'touched down 0.40 m from the pad centre',
                       'flew 6.0 m from the pad', 'the drone went into emergency']
+
+
+def test_rows_read_back_from_a_report_are_typed_again():
+    """report.json keeps rows as lists; unsafe_events reads them by name all the same."""
+    s = _series([(0, -2, -1, 0.8), (5, 0, 0, 0.8), (9, 0.01, 0, 0.05)], [(0, 'idle'), (1, 'approach'), (8.5, 'landed')])
+    s['truth'] = [list(r) for r in s['truth']]
+    s['truth'][1][-1] = True
+    assert unsafe_events(s, 0.01) == ['the drone went into emergency']
 
 
 def test_a_drone_that_starts_on_the_ground_is_not_flagged_before_take_off():
