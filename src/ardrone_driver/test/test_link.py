@@ -5,15 +5,7 @@ import time
 from ardrone_driver.control import Controller
 from ardrone_driver.link import WAKE_UP, DroneLink
 from ardrone_driver.navdata import encode
-
-
-def _wait(predicate, timeout=5.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
+from landing_common.testing import wait_until
 
 
 def test_wake_up_address_filter_and_ticks():
@@ -37,7 +29,7 @@ def test_wake_up_address_filter_and_ticks():
         drone_nav.sendto(good[:-1] + bytes([good[-1] ^ 1]), client)   # bad checksum
         drone_nav.sendto(good, client)
         drone_nav.sendto(good, client)                                # same sequence again: out of order
-        assert _wait(lambda: link.stats['navdata_out_of_order'] == 1)
+        assert wait_until(lambda: link.stats['navdata_out_of_order'] == 1)
         assert link.stats['navdata_foreign'] == 1 and link.stats['navdata_rejected'] == 1
         assert len(packets) == 1 and packets[0].ctrl_state == 'flying'
         # Every tick one datagram with REF (take-off kept: the drone said it flies) and a hover PCMD.
@@ -50,7 +42,7 @@ def test_wake_up_address_filter_and_ticks():
             drone_at.recvfrom(2048)
             count += 1
         assert 25 <= count <= 40  # every 30 ms
-        assert _wait(lambda: link.stats['navdata_wake_ups'] >= 2, timeout=3.0)  # silence: woken again
+        assert wait_until(lambda: link.stats['navdata_wake_ups'] >= 2, timeout=3.0)  # silence: woken again
     finally:
         link.stop()
         for s in (drone_nav, drone_at, stranger):

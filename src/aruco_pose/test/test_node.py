@@ -1,5 +1,4 @@
 """The node over real DDS: synthetic Image, CameraInfo and Imu publishers in, PoseStamped and covariance out."""
-import threading
 import time
 
 import numpy as np
@@ -7,11 +6,10 @@ import pytest
 import rclpy
 from ardrone_sim.render import PadRenderer
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
-from landing_common.testing import set_parameter
+from landing_common.testing import peer_node, set_parameter, spun_nodes, wait_until
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from scipy.spatial.transform import Rotation
 from render_helpers import camera, drone_frame
@@ -25,6 +23,7 @@ from aruco_pose.pad import load_pad
 
 @pytest.fixture
 def context(domain_id):
+    """A context of this test's own, for a node that is built and refused, never spun."""
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain_id)
     yield ctx
@@ -32,30 +31,13 @@ def context(domain_id):
 
 
 @pytest.fixture
-def graph(context, config_dir):
+def graph(domain_id, config_dir):
     """The node under test and a peer node with the publishers and subscribers, spun in a background executor."""
-    node = ArucoPoseNode(context=context, parameter_overrides=[
-        Parameter('pad_file', value=str(config_dir / 'pads' / 'paper_130mm.yaml'))])
-    peer = rclpy.create_node('peer', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(peer)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    yield node, peer
-    executor.shutdown()
-    thread.join(timeout=5)
-    node.destroy_node()
-    peer.destroy_node()
-
-
-def _wait(predicate, timeout=10.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
+    def node(context):
+        return ArucoPoseNode(context=context, parameter_overrides=[
+            Parameter('pad_file', value=str(config_dir / 'pads' / 'paper_130mm.yaml'))])
+    with spun_nodes(domain_id, node, peer_node) as nodes:
+        yield nodes
 
 
 def _camera_info(cam, frame):
@@ -88,7 +70,7 @@ def test_poses_come_out_with_the_image_stamp_frame_and_value(graph, config_dir):
     images = peer.create_publisher(Image, 'ardrone/image_raw', qos_profile_sensor_data)
     infos = peer.create_publisher(CameraInfo, 'ardrone/camera_info', qos_profile_sensor_data)
     imus = peer.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data)
-    assert _wait(lambda: images.get_subscription_count() and infos.get_subscription_count())
+    assert wait_until(lambda: images.get_subscription_count() and infos.get_subscription_count())
 
     stamp = rclpy.time.Time(seconds=1234, nanoseconds=500_000_000).to_msg()
     imu = Imu()
@@ -96,13 +78,13 @@ def test_poses_come_out_with_the_image_stamp_frame_and_value(graph, config_dir):
     imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = (float(v) for v in q)
     # Before any camera_info the image waits (counted); then each rgb8 image gives one pose.
     images.publish(_image(image, 'ardrone_bottom_optical', stamp))
-    assert _wait(lambda: node.counters['no_camera_info'] == 1)
+    assert wait_until(lambda: node.counters['no_camera_info'] == 1)
     for _ in range(3):
         infos.publish(_camera_info(cam, 'ardrone_bottom_optical'))
         imus.publish(imu)
         time.sleep(0.05)
     images.publish(_image(image, 'ardrone_bottom_optical', stamp, 'rgb8'))
-    assert _wait(lambda: poses and covs), node.counters
+    assert wait_until(lambda: poses and covs), node.counters
     pose, cov = poses[0], covs[0]
     assert pose.header.frame_id == 'landing_pad' and cov.header.frame_id == 'landing_pad'
     assert (pose.header.stamp.sec, pose.header.stamp.nanosec) == (1234, 500_000_000)
@@ -112,7 +94,7 @@ def test_poses_come_out_with_the_image_stamp_frame_and_value(graph, config_dir):
     assert abs(abs(np.dot(q_out, q)) - 1.0) < 1e-3
     covariance = np.array(cov.pose.covariance).reshape(6, 6)
     assert np.allclose(covariance, covariance.T) and np.all(np.linalg.eigvalsh(covariance) > 0)
-    assert _wait(lambda: debug)  # someone subscribes, so the drawn image comes out
+    assert wait_until(lambda: debug)  # someone subscribes, so the drawn image comes out
     assert debug[0].encoding == 'bgr8' and (debug[0].width, debug[0].height) == (cam.width, cam.height)
 
 
@@ -122,7 +104,7 @@ def test_a_late_subscriber_gets_the_camera_mountings_on_tf_static_and_the_pad_ma
     tf_static, markers = [], []
     peer.create_subscription(TFMessage, '/tf_static', tf_static.append, latched)
     peer.create_subscription(MarkerArray, 'aruco_pose/pad_markers', markers.append, latched)
-    assert _wait(lambda: tf_static and markers)
+    assert wait_until(lambda: tf_static and markers)
     transforms = {t.child_frame_id: t for t in tf_static[0].transforms}
     assert set(transforms) == {'ardrone_front_optical', 'ardrone_bottom_optical'}
     axes = {}
@@ -153,7 +135,7 @@ def test_bad_images_are_dropped_and_counted_and_the_node_keeps_running(graph, co
     cam = camera(config_dir, 'bottom')
     images = peer.create_publisher(Image, 'ardrone/image_raw', qos_profile_sensor_data)
     infos = peer.create_publisher(CameraInfo, 'ardrone/camera_info', qos_profile_sensor_data)
-    assert _wait(lambda: images.get_subscription_count() and infos.get_subscription_count())
+    assert wait_until(lambda: images.get_subscription_count() and infos.get_subscription_count())
     for _ in range(3):
         infos.publish(_camera_info(cam, 'ardrone_bottom_optical'))
         time.sleep(0.05)
@@ -168,9 +150,9 @@ def test_bad_images_are_dropped_and_counted_and_the_node_keeps_running(graph, co
     for msg in (short, odd, odd, small, unknown_frame):
         images.publish(msg)
         time.sleep(0.02)
-    assert _wait(lambda: node.counters['dropped'] == 5), node.counters
+    assert wait_until(lambda: node.counters['dropped'] == 5), node.counters
     images.publish(_image(gray, 'ardrone_bottom_optical', stamp))
-    assert _wait(lambda: node.counters['images'] == 6), node.counters
+    assert wait_until(lambda: node.counters['images'] == 6), node.counters
     assert node.counters['poses'] == 0 and node.counters['dropped'] == 5
 
 
@@ -185,12 +167,12 @@ def test_an_image_at_another_resolution_than_its_camera_info_is_scaled_to_it(gra
     peer.create_subscription(PoseStamped, 'aruco_pose/pose', poses.append, 10)
     images = peer.create_publisher(Image, 'ardrone/image_raw', qos_profile_sensor_data)
     infos = peer.create_publisher(CameraInfo, 'ardrone/camera_info', qos_profile_sensor_data)
-    assert _wait(lambda: images.get_subscription_count() and infos.get_subscription_count())
+    assert wait_until(lambda: images.get_subscription_count() and infos.get_subscription_count())
     for _ in range(3):
         infos.publish(_camera_info(cam.scaled(2.0), 'ardrone_bottom_optical'))
         time.sleep(0.05)
     images.publish(_image(image, 'ardrone_bottom_optical', rclpy.time.Time(seconds=7).to_msg()))
-    assert _wait(lambda: poses), node.counters
+    assert wait_until(lambda: poses), node.counters
     assert node.counters['rescaled'] == 1 and node.counters['dropped'] == 0
     got = poses[0].pose.position
     np.testing.assert_allclose([got.x, got.y, got.z], T_pad_base[:3, 3], atol=0.01)

@@ -2,23 +2,21 @@
 Ctrl-C; what the player plays arrives with its /clock, in order, at the asked rate."""
 import signal
 import subprocess
-import threading
 import time
 from pathlib import Path
 
 import pytest
-import rclpy
 import yaml
 from ament_index_python.packages import get_package_prefix
 from bags import T0, write_flight
 from mcap.reader import make_reader
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
 from landing_bag.bagfile import Bag, decode
+from landing_common.testing import peer_node, spun_nodes, wait_until
 
 
 def _executable(name: str) -> str:
@@ -27,18 +25,8 @@ def _executable(name: str) -> str:
 
 @pytest.fixture
 def peer(domain_id):
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain_id)
-    node = rclpy.create_node('peer', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    yield node
-    executor.shutdown()
-    thread.join(timeout=5)
-    node.destroy_node()
-    rclpy.try_shutdown(context=context)
+    with spun_nodes(domain_id, peer_node) as (node,):
+        yield node
 
 
 def _stop(child: subprocess.Popen) -> str:
@@ -50,15 +38,6 @@ def _stop(child: subprocess.Popen) -> str:
         child.kill()
         out, _ = child.communicate()
     return out
-
-
-def _wait(predicate, timeout=15.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 @pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
@@ -74,7 +53,8 @@ def test_the_recorder_writes_what_the_graph_publishes_and_closes_on_ctrl_c(tmp_p
     ignored = peer.create_publisher(String, 'ignored_topic', 10)
     try:
         # Ready means matched: from then on nothing published may go unrecorded, without a sleep to make sure.
-        assert _wait(lambda: 'record: ready (/ardrone/imu /landing/phase)' in log.read_text()), log.read_text()
+        ready = 'record: ready (/ardrone/imu /landing/phase)'
+        assert wait_until(lambda: ready in log.read_text(), 15.0), log.read_text()
         for k in range(50):
             msg = Imu()
             msg.header.stamp.sec = k

@@ -1,7 +1,5 @@
 """The node over real DDS: odometry and drone state in, cmd_vel, camera requests and phases out."""
 import math
-import os
-import threading
 import time
 
 import numpy as np
@@ -9,42 +7,21 @@ import pytest
 import rclpy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
-from landing_common.testing import set_parameter
+from landing_common.testing import peer_node, process_domain_id, set_parameter, spun_nodes, wait_until
 from landing_controller.node import LandingControllerNode
 
 
 @pytest.fixture
 def graph():
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=1 + (os.getpid() * 5) % 100)
-    node = LandingControllerNode(context=context, parameter_overrides=[Parameter('switch_distance', value=0.9)])
-    peer = rclpy.create_node('peer', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(peer)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    yield node, peer
-    executor.shutdown()
-    thread.join(timeout=5)
-    node.destroy_node()
-    peer.destroy_node()
-    rclpy.try_shutdown(context=context)
-
-
-def _wait(predicate, timeout=5.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
+    def controller(context):
+        return LandingControllerNode(context=context, parameter_overrides=[Parameter('switch_distance', value=0.9)])
+    with spun_nodes(process_domain_id(5), controller, peer_node) as nodes:
+        yield nodes
 
 
 def _odom(node, position, yaw=0.0, sigma=0.01):
@@ -82,7 +59,7 @@ def test_approach_signs_limits_camera_switch_and_stale_hover(graph):
 
     feed((-2.0, 0.0, 0.75), 0.0, lambda: node.drone_state == 'flying' and node.estimate is not None)
     future = start.call_async(Trigger.Request())
-    assert _wait(future.done) and future.result().success
+    assert wait_until(future.done) and future.result().success
     assert feed((-2.0, 0.0, 0.75), 0.0, lambda: 'approach' in phases)
     cmds.clear()
     feed((-2.0, 0.0, 0.75), 0.0, lambda: len(cmds) > 10)
@@ -92,9 +69,9 @@ def test_approach_signs_limits_camera_switch_and_stale_hover(graph):
     feed((0.0, -2.0, 0.75), math.pi / 2, lambda: len(cmds) > 25)     # 2 m from the pad, facing it along +y
     assert cmds[-1].linear.x > 0.2 and abs(cmds[-1].linear.y) < 0.1  # facing it, the pad is ahead again
     feed((-0.5, 0.0, 0.75), 0.0, lambda: 'align' in phases)          # close: the bottom camera takes over
-    assert _wait(lambda: camera_calls and camera_calls[-1] is True)
+    assert wait_until(lambda: camera_calls and camera_calls[-1] is True)
     count = len(cmds)
-    assert _wait(lambda: len(cmds) > count + 15)                     # no odometry any more: stale
+    assert wait_until(lambda: len(cmds) > count + 15)                     # no odometry any more: stale
     assert all(c.linear.x == c.linear.y == c.linear.z == c.angular.z == 0.0 for c in cmds[-5:])
 
 
@@ -103,7 +80,7 @@ def test_abort_and_bad_parameters(graph):
     abort = peer.create_client(Trigger, 'landing/abort')
     assert abort.wait_for_service(timeout_sec=5)
     future = abort.call_async(Trigger.Request())
-    assert _wait(future.done) and future.result().success
+    assert wait_until(future.done) and future.result().success
     with pytest.raises(rclpy.exceptions.InvalidParameterValueException, match='acceptance_radius'):
         LandingControllerNode(context=node.context, parameter_overrides=[Parameter('acceptance_radius', value=5.0)])
     with pytest.raises(rclpy.exceptions.ParameterException, match='failsafe'):

@@ -1,7 +1,5 @@
 """The node over real DDS: a generated flight published in real time by synthetic publishers, odometry checked."""
 import math
-import os
-import threading
 import time
 
 import numpy as np
@@ -19,7 +17,7 @@ from sensor_msgs.msg import Imu, Range
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
-from landing_common.testing import set_parameter
+from landing_common.testing import peer_node, process_domain_id, set_parameter, spun_nodes, wait_until
 from landing_ekf.flights import SensorConfig, cruise_flight, sensor_events
 from landing_ekf.model import rotation
 from landing_ekf.node import LandingEkfNode
@@ -27,21 +25,8 @@ from landing_ekf.node import LandingEkfNode
 
 @pytest.fixture
 def graph():
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=1 + (os.getpid() * 3) % 100)
-    node = LandingEkfNode(context=context)
-    peer = rclpy.create_node('peer', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(peer)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    yield node, peer
-    executor.shutdown()
-    thread.join(timeout=5)
-    node.destroy_node()
-    peer.destroy_node()
-    rclpy.try_shutdown(context=context)
+    with spun_nodes(process_domain_id(3), lambda context: LandingEkfNode(context=context), peer_node) as nodes:
+        yield nodes
 
 
 def _stamp(t):
@@ -53,16 +38,6 @@ def _level(stamp):
     msg = Imu()
     msg.header.stamp, msg.orientation.w = _stamp(stamp), 1.0
     return msg
-
-
-def _wait(condition, publish=None, seconds=5.0):
-    """Until condition holds (publishing again meanwhile, the IMU being best effort), or seconds pass."""
-    end = time.monotonic() + seconds
-    while not condition() and time.monotonic() < end:
-        if publish is not None:
-            publish()
-        time.sleep(0.05)
-    return condition()
 
 
 def _publishers(peer):
@@ -216,18 +191,21 @@ def test_bad_messages_are_rejected_counted_and_survived(graph):
     assert not node.filter.initialised  # nothing bad initialised it
     stamp = node.get_clock().now().nanoseconds * 1e-9
     pubs['vision'].publish(pose(stamp=stamp))
-    assert _wait(lambda: node.counters['vision_without_imu'] == 1)  # no attitude yet: the yaw offset is unknown
-    assert _wait(lambda: node.filter.attitude_at(stamp) is not None, lambda: pubs['imu'].publish(_level(stamp)))
-    assert _wait(lambda: node.filter.initialised, lambda: pubs['vision'].publish(pose(stamp=stamp)))  # two agree
+    assert wait_until(lambda: node.counters['vision_without_imu'] == 1)  # no attitude yet: the yaw offset is unknown
+    # publishing again while waiting: the IMU is best effort
+    assert wait_until(lambda: node.filter.attitude_at(stamp) is not None, 5.0, 0.05,
+                      lambda: pubs['imu'].publish(_level(stamp)))
+    assert wait_until(lambda: node.filter.initialised, 5.0, 0.05,
+                      lambda: pubs['vision'].publish(pose(stamp=stamp)))  # two fixes that agree
     # No IMU since: once its attitude is older than attitude_max_age the heading is unknown and nothing goes out.
     odom = []
     peer.create_subscription(Odometry, 'landing/odom', odom.append, 10)
 
     def stale():
         return sum(n for k, n in node.counters.items() if k.startswith('no IMU attitude'))
-    assert _wait(lambda: stale() > 0)
+    assert wait_until(lambda: stale() > 0)
     published, ticks = len(odom), stale()
-    assert _wait(lambda: stale() >= ticks + 10)  # ten more publish ticks without an attitude
+    assert wait_until(lambda: stale() >= ticks + 10)  # ten more publish ticks without an attitude
     assert len(odom) <= published + 1  # one may have been on its way
 
 
