@@ -27,6 +27,7 @@ setup(
             'bench_driver = landing_bench.bench_driver:main',
             'bench_search_view = landing_bench.bench_search_view:main',
             'bench_blur = landing_bench.bench_blur:main',
+            'bench_ekf = landing_bench.bench_ekf:main',
             'docs_tables = landing_bench.docs_tables:main',
         ],
     },

@@ -20,7 +20,6 @@ setup(
     entry_points={
         'console_scripts': [
             'landing_ekf_node = landing_ekf.entry:main',
-            'bench_ekf = landing_ekf.bench:main',
         ],
     },
 )

@@ -27,7 +27,7 @@ TABLES = {
     'bench_aruco': 'landing_bench.bench_aruco:table',
     'bench_driver': 'landing_bench.bench_driver:table',
     'bench_dds': 'landing_bench.bench_dds:table',
-    'bench_ekf': 'landing_ekf.bench:table',
+    'bench_ekf': 'landing_bench.bench_ekf:table',
     'bench_landing': 'landing_bench.campaign:report_table',
     'bench_sim': 'landing_bench.campaign:report_table',
     'bench_replay': 'landing_bench.bench_replay:table',

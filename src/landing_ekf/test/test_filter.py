@@ -8,7 +8,7 @@ from landing_ekf import model
 from landing_ekf.filter import FilterConfig, ImuSample, LandingFilter
 from landing_ekf.flights import Event, SensorConfig, approach_flight, cruise_flight, sensor_events
 from landing_ekf.model import Attitude
-from landing_ekf.replay import FilterEstimator, in_view, run
+from landing_ekf.flight_runs import FilterEstimator, in_view, run
 
 
 def _start(f, t, position, yaw, covariance):

@@ -1,4 +1,4 @@
-"""The estimators the benchmark compares with ours, behind replay.py's interface.
+"""The estimators bench_ekf compares with landing_ekf's filter, behind landing_ekf.flight_runs' interface.
 
 - VisionOnly: the latest vision fix, held; velocity from the last two fixes.
 - PaperScheme (Fattahi Sani & Karimian 2017): a Kalman filter over [x y z vx vy vz] in the marker frame; the IMU's
@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-from .flights import Event
-from .model import Attitude, rotation, wrap
+from landing_ekf.flights import Event
+from landing_ekf.model import Attitude, rotation, wrap
 
 
 class VisionOnly:

@@ -1,7 +1,7 @@
 """A small run of the benchmark: JSON for each estimator, and the filter ahead of the paper's scheme."""
 import json
 
-from landing_ekf.bench import main
+from landing_bench.bench_ekf import main
 
 
 def test_small_benchmark(tmp_path):

@@ -11,9 +11,10 @@ import numpy as np
 
 from landing_common.reports import print_and_write
 
-from .baselines import PaperScheme, VisionOnly
-from .flights import SensorConfig, approach_flight, cruise_flight, sensor_events
-from .replay import FilterEstimator, in_view, run
+from landing_ekf.flight_runs import FilterEstimator, in_view, run
+from landing_ekf.flights import SensorConfig, approach_flight, cruise_flight, sensor_events
+
+from .ekf_baselines import PaperScheme, VisionOnly
 
 ESTIMATORS = {'landing_ekf': FilterEstimator, 'vision alone': VisionOnly, 'paper scheme': PaperScheme}
 

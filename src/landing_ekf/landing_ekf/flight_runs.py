@@ -1,5 +1,6 @@
-"""Runs an estimator over generated sensor events as a node would receive them, sampling its output at a fixed rate
-against the truth. Shared by the tests and the benchmark."""
+"""Runs an estimator over generated sensor events (flights.py) as a node would receive them, sampling its output at a
+fixed rate against the truth: the filter's tests use it, and landing_bench's bench_ekf compares estimators with
+it."""
 from __future__ import annotations
 
 import time
@@ -30,7 +31,7 @@ class Track:
 
 
 class FilterEstimator:
-    """Our filter behind the common interface of the estimators compared in the benchmark."""
+    """Our filter behind the interface the estimators compared in bench_ekf share (feed, estimate)."""
 
     name = 'landing_ekf'
 
