@@ -12,11 +12,12 @@ import zlib
 from collections import deque
 from dataclasses import dataclass
 
+from .state_bits import StateBit
+
 REF_BASE = 290717696  # bits 18, 20, 22, 24 and 28: what the drone expects in every REF
 REF_TAKEOFF = 1 << 9
 REF_EMERGENCY = 1 << 8
 MAX_DATAGRAM = 1024
-ACK_BIT = 1 << 6
 
 
 def float_bits(value: float) -> int:
@@ -138,7 +139,7 @@ class ConfigQueue:
         return self._phase != 'idle' or bool(self.queue)
 
     def step(self, sequencer: CommandSequencer, state: int | None) -> list[str]:
-        acked = state is not None and bool(state & ACK_BIT)
+        acked = state is not None and bool(state & StateBit.COMMAND_ACK)
         if self._phase == 'idle':
             if acked:
                 return [sequencer.ctrl(5)]  # a stale ACK from before: clear it first

@@ -13,11 +13,8 @@ from dataclasses import dataclass
 from .at_commands import CommandSequencer, ConfigQueue
 from .conversions import HOVER, Pcmd
 from .navdata import Navdata
+from .state_bits import StateBit
 
-FLY_BIT = 1 << 0
-BOOTSTRAP_BIT = 1 << 11
-COM_WATCHDOG_BIT = 1 << 30
-EMERGENCY_BIT = 1 << 31
 
 
 @dataclass
@@ -57,13 +54,13 @@ class Controller:
         if not self.link.connected:
             self.link.connected = True
             if not self._asked_during_gap:
-                self.flying_wanted = bool(packet.state & FLY_BIT)  # adopt the drone's own state
+                self.flying_wanted = bool(packet.state & StateBit.FLY)  # adopt the drone's own state
         self._asked_during_gap = False
         self.link.last_navdata = now
         self.state = packet.state
-        if packet.state & COM_WATCHDOG_BIT:
+        if packet.state & StateBit.COM_WATCHDOG:
             self._once.append('COMWDG')
-        if packet.state & BOOTSTRAP_BIT and not self.configs.busy:
+        if packet.state & StateBit.NAVDATA_BOOTSTRAP and not self.configs.busy:
             for key, value in self.initial_configs:  # a drone that (re)started: configure it again
                 self.configs.put(key, value)
 
@@ -80,7 +77,7 @@ class Controller:
 
     def emergency(self, now: float) -> None:
         """Toggle the drone's emergency state (cut motors, or leave emergency)."""
-        self._emergency_from = (bool((self.state or 0) & EMERGENCY_BIT), now)
+        self._emergency_from = (bool((self.state or 0) & StateBit.EMERGENCY), now)
 
     def flat_trim(self) -> None:
         self._once.append('FTRIM')
@@ -113,7 +110,7 @@ class Controller:
         if self._emergency_from is None:
             return False
         was, since = self._emergency_from
-        if bool((self.state or 0) & EMERGENCY_BIT) != was or now - since > self.emergency_timeout:
+        if bool((self.state or 0) & StateBit.EMERGENCY) != was or now - since > self.emergency_timeout:
             self._emergency_from = None
             return False
         return True

@@ -12,17 +12,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .state_bits import bit_names
+
 HEADER = 0x55667788
 CHECKSUM_TAG = 0xFFFF
 
-STATE_BITS = {
-    0: 'fly', 1: 'video', 2: 'vision', 3: 'control_algo', 4: 'altitude_control', 5: 'user_feedback_start',
-    6: 'command_ack', 7: 'camera', 8: 'travelling', 9: 'usb', 10: 'navdata_demo', 11: 'navdata_bootstrap',
-    12: 'motors_problem', 13: 'com_lost', 14: 'software_fault', 15: 'vbat_low', 16: 'user_emergency_landing',
-    17: 'timer_elapsed', 18: 'magneto_needs_calibration', 19: 'angles_out_of_range', 20: 'wind', 21: 'ultrasound_deaf',
-    22: 'cutout', 23: 'pic_version', 24: 'atcodec_thread_on', 25: 'navdata_thread_on', 26: 'video_thread_on',
-    27: 'acq_thread_on', 28: 'ctrl_watchdog', 29: 'adc_watchdog', 30: 'com_watchdog', 31: 'emergency',
-}
+STATE_BITS = bit_names()  # bit number -> name
 
 CTRL_STATES = {0: 'default', 1: 'init', 2: 'landed', 3: 'flying', 4: 'hovering', 5: 'test', 6: 'taking_off',
                7: 'goto_fix', 8: 'landing', 9: 'looping'}

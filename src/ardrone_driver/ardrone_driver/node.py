@@ -35,6 +35,7 @@ from .control import Controller
 from .conversions import HOVER, pcmd_from_twist
 from .link import DroneLink
 from .messages import Variances, camera_info_for_image, camera_info_from_yaml, sensor_messages
+from .state_bits import StateBit
 from .parameters import initial_configs, parameter_specs
 from .navdata import Navdata
 from .video import CaptureClock, DecodedFrame
@@ -188,7 +189,7 @@ class ArdroneDriver(Node):
 
     def on_flat_trim(self, _request, response):
         with self.link.lock:
-            flying = self.controller.state is not None and self.controller.state & 1
+            flying = bool((self.controller.state or 0) & StateBit.FLY)
             if not flying:
                 self.controller.flat_trim()
         response.success = not flying

@@ -1,7 +1,8 @@
 """AT commands against the protocol reference's golden values, datagram packing, and the config handshake."""
 import pytest
 
-from ardrone_driver.at_commands import ACK_BIT, CommandSequencer, ConfigQueue, command, float_bits, pack, session_ids
+from ardrone_driver.state_bits import StateBit
+from ardrone_driver.at_commands import CommandSequencer, ConfigQueue, command, float_bits, pack, session_ids
 
 
 @pytest.mark.parametrize('value, bits', [(-0.8, -1085485875), (0.5, 1056964608), (1.0, 1065353216),
@@ -48,8 +49,8 @@ def test_config_handshake_waits_for_ack_clears_it_then_sends_the_next():
     out = q.step(s, 0)
     assert out == ['AT*CONFIG=1,"general:navdata_demo","FALSE"\r']
     assert q.step(s, 0) == []                       # no ACK yet: nothing, and no blocking
-    assert q.step(s, ACK_BIT) == ['AT*CTRL=2,5,0\r']  # ACK: clear it
-    q.step(s, ACK_BIT)
+    assert q.step(s, StateBit.COMMAND_ACK) == ['AT*CTRL=2,5,0\r']  # ACK: clear it
+    q.step(s, StateBit.COMMAND_ACK)
     assert q.step(s, 0) == [] and q.done == ['general:navdata_demo']
     assert q.step(s, 0)[0].startswith('AT*CONFIG=') and 'video:video_channel' in q.queue[0].key
 

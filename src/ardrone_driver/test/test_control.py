@@ -2,7 +2,8 @@
 import pytest
 
 from ardrone_driver.at_commands import REF_BASE, REF_EMERGENCY, REF_TAKEOFF
-from ardrone_driver.control import COM_WATCHDOG_BIT, EMERGENCY_BIT, FLY_BIT, Controller
+from ardrone_driver.control import Controller
+from ardrone_driver.state_bits import StateBit
 from ardrone_driver.conversions import HOVER, Pcmd, pcmd_from_twist
 from ardrone_driver.navdata import Navdata
 
@@ -18,7 +19,7 @@ def _refs(commands):
 def test_no_ref_before_the_drone_state_is_known_then_it_is_adopted():
     c = Controller(None)
     assert _refs(c.tick(0.0)) == []                      # unknown: neither land nor take off
-    c.on_navdata(_nav(FLY_BIT), 0.01)                    # the drone is already flying
+    c.on_navdata(_nav(StateBit.FLY), 0.01)                    # the drone is already flying
     assert _refs(c.tick(0.03)) == [REF_BASE | REF_TAKEOFF]
     c.land()
     assert _refs(c.tick(0.06)) == [REF_BASE]
@@ -26,7 +27,7 @@ def test_no_ref_before_the_drone_state_is_known_then_it_is_adopted():
 
 def test_reconnect_adopts_the_drone_state_unless_asked_during_the_gap():
     c = Controller(None)
-    c.on_navdata(_nav(FLY_BIT), 0.0)
+    c.on_navdata(_nav(StateBit.FLY), 0.0)
     c.tick(0.03)
     c.tick(1.5)                                           # navdata silent for more than 1 s
     assert not c.link.connected and c.link.gaps == 1
@@ -40,7 +41,7 @@ def test_reconnect_adopts_the_drone_state_unless_asked_during_the_gap():
 
 def test_commands_time_out_to_hover():
     c = Controller(None, command_timeout=0.5)
-    c.on_navdata(_nav(FLY_BIT), 0.0)
+    c.on_navdata(_nav(StateBit.FLY), 0.0)
     c.set_command(Pcmd(0.1, -0.2, 0.3, -0.4, False), 0.0)
     assert any(x.startswith('AT*PCMD=') and ',1,' in x for x in c.tick(0.1))
     out = c.tick(0.7)
@@ -50,11 +51,11 @@ def test_commands_time_out_to_hover():
 
 def test_emergency_is_sent_until_the_bit_flips():
     c = Controller(None)
-    c.on_navdata(_nav(FLY_BIT), 0.0)
+    c.on_navdata(_nav(StateBit.FLY), 0.0)
     c.emergency(0.0)
     assert _refs(c.tick(0.03)) == [REF_BASE | REF_TAKEOFF | REF_EMERGENCY]
     assert _refs(c.tick(0.06)) == [REF_BASE | REF_TAKEOFF | REF_EMERGENCY]
-    c.on_navdata(_nav(EMERGENCY_BIT, 2), 0.07)
+    c.on_navdata(_nav(StateBit.EMERGENCY, 2), 0.07)
     assert _refs(c.tick(0.09)) == [REF_BASE | REF_TAKEOFF]
 
 
@@ -62,7 +63,7 @@ def test_com_watchdog_gets_comwdg_and_configs_wait_for_the_link():
     c = Controller(None)
     c.configs.put('general:navdata_demo', False)
     assert not any('CONFIG' in x for x in c.tick(0.0))     # nothing configured before navdata
-    c.on_navdata(_nav(COM_WATCHDOG_BIT), 0.01)
+    c.on_navdata(_nav(StateBit.COM_WATCHDOG), 0.01)
     out = c.tick(0.03)
     assert out[0].startswith('AT*COMWDG=') and any(x.startswith('AT*CONFIG=') for x in out)
     seqs = [int(x.split('=')[1].split(',')[0].rstrip('\r')) for x in out]

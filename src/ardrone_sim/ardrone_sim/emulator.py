@@ -32,16 +32,15 @@ from typing import Callable
 
 import av
 import numpy as np
+from ardrone_driver.at_commands import REF_EMERGENCY, REF_TAKEOFF
 from ardrone_driver.navdata import encode
+from ardrone_driver.state_bits import StateBit
 from ardrone_driver.video import pack_frame
 
 from .disturbances import Disturbances
 from .motion import BASE_LINK_HEIGHT, Dynamics, Limits, MotionModel
 from .room import Air, Banded, FlowError, Gusts
 
-FLY, VIDEO, CONTROL, COMMAND_ACK, NAVDATA_DEMO, BOOTSTRAP = 1 << 0, 1 << 1, 1 << 3, 1 << 6, 1 << 10, 1 << 11
-COM_WATCHDOG, EMERGENCY = 1 << 30, 1 << 31
-REF_TAKEOFF, REF_EMERGENCY = 1 << 9, 1 << 8
 CTRL_STATES = {'landed': 2, 'flying': 3, 'hovering': 4, 'taking_off': 6, 'landing': 8, 'emergency': 0}
 SESSION_KEYS = ('video:', 'general:navdata_options', 'control:', 'custom:')
 
@@ -122,7 +121,7 @@ class DroneEmulator:
         self._video_rng = np.random.default_rng([config.seed, 2])
         latency_max = max(config.video_latency, config.video_latency_max)
         self.latency = Banded(config.video_latency, latency_max, tau=2.0, rng=self._video_rng)
-        self.state_bits = BOOTSTRAP
+        self.state_bits = StateBit.NAVDATA_BOOTSTRAP
         self.configured = False
         self.last_sequence = 0
         self.last_command_time = self.clock()
@@ -238,9 +237,9 @@ class DroneEmulator:
             if self.pcmd and self.flight_start is None:
                 self.flight_start = self.clock()
         elif name == 'COMWDG':
-            self.state_bits &= ~COM_WATCHDOG
+            self.state_bits &= ~StateBit.COM_WATCHDOG
         elif name == 'CTRL' and args and args[0] == '5':
-            self.state_bits &= ~COMMAND_ACK
+            self.state_bits &= ~StateBit.COMMAND_ACK
         elif name == 'CONFIG_IDS':
             return all(a.strip('"') for a in args[:3]) and args[0].strip('"') != '00000000'
         elif name == 'CONFIG' and len(args) >= 2:
@@ -249,14 +248,14 @@ class DroneEmulator:
                 self.stats['config_without_session'] += 1
             else:
                 self._configure(key, value)
-            self.state_bits |= COMMAND_ACK
+            self.state_bits |= StateBit.COMMAND_ACK
         return False
 
     def _configure(self, key: str, value: str) -> None:
         self.settings[key] = value
         if key == 'general:navdata_demo':
             self.configured = True
-            self.state_bits &= ~BOOTSTRAP
+            self.state_bits &= ~StateBit.NAVDATA_BOOTSTRAP
         limits = self.model.limits
         if key == 'control:euler_angle_max':
             limits.euler_angle_max = float(value)
@@ -286,7 +285,7 @@ class DroneEmulator:
         with self.lock:
             silent = self.clock() - self.last_command_time > 2.0
             if silent:
-                self.state_bits |= COM_WATCHDOG
+                self.state_bits |= StateBit.COM_WATCHDOG
             self._room_step(dt)
             self.model.step(dt, self.takeoff_bit or (silent and self.model.state.mode != 'landed'),
                             None if silent else self.pcmd)
@@ -343,11 +342,11 @@ class DroneEmulator:
         with self.lock:
             self.sequence += 1
             s = self.model.state
-            state = self.state_bits | (FLY if s.mode in ('flying', 'hovering', 'taking_off', 'landing') else 0)
-            state |= EMERGENCY if s.mode == 'emergency' else 0
+            state = self.state_bits | (StateBit.FLY if s.mode in ('flying', 'hovering', 'taking_off', 'landing') else 0)
+            state |= StateBit.EMERGENCY if s.mode == 'emergency' else 0
             if not self.configured:
-                return encode(state | BOOTSTRAP, self.sequence, 0, {})
-            state |= 0 if full else NAVDATA_DEMO
+                return encode(state | StateBit.NAVDATA_BOOTSTRAP, self.sequence, 0, {})
+            state |= 0 if full else StateBit.NAVDATA_DEMO
             c, noise = self.config, self._noise
             v = self.model.body_velocity()
             if s.mode != 'landed':

@@ -1,14 +1,18 @@
 """The emulated drone's side of the protocol, driven by raw AT datagrams over loopback (no driver involved)."""
 import math
 import socket
+import struct
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 from ardrone_driver.at_commands import CommandSequencer, session_ids
-from ardrone_driver.navdata import decode
+from ardrone_driver.navdata import decode, encode
 
-from ardrone_sim.emulator import BOOTSTRAP, COM_WATCHDOG, COMMAND_ACK, DroneEmulator, EmulatorConfig
+from ardrone_driver.state_bits import StateBit
+
+from ardrone_sim.emulator import DroneEmulator, EmulatorConfig
 from ardrone_sim.motion import MotionModel
 
 
@@ -32,17 +36,62 @@ def _navdata(emulator, client):
     return decode(client.recvfrom(4096)[0])
 
 
+FIXTURES = Path(__file__).resolve().parents[3] / 'test' / 'fixtures' / 'ardrone'  # real drones' bytes
+
+
+def _framing(data: bytes) -> tuple[int, int, list[tuple[int, int]]]:
+    """(header, state word, [(tag, size)] of each option up to the checksum) of a navdata datagram, walked here
+    by the protocol's framing alone (not by the driver's decoder, which the emulator shares)."""
+    header, state, _, _ = struct.unpack_from('<IIII', data)
+    options, at = [], 16
+    while at + 4 <= len(data):
+        tag, size = struct.unpack_from('<HH', data, at)
+        options.append((tag, size))
+        if tag == 0xFFFF or size < 4:
+            break
+        at += size
+    return header, state, options
+
+
+def test_the_navdata_encoder_rebuilds_real_captures_byte_for_byte():
+    """The encoder the emulated drone sends with, against bytes real drones sent: their decoded values encode back
+    to the very same datagram (the demo option in flight with vision_detect; the bootstrap packet)."""
+    for name in ('navdata_demo_inflight.bin', 'navdata_bootstrap.bin'):
+        real = (FIXTURES / name).read_bytes()
+        packet = decode(real)
+        assert encode(packet.state, packet.sequence, packet.vision_defined, packet.options) == real, name
+
+
+def test_the_emulated_drone_frames_its_navdata_as_real_drones_do(drone):
+    """Bootstrap, demo and full packets with the header, option sizes and checksum option of the captures."""
+    emulator, _ = drone
+    boot, real_boot = emulator.packet(full=False), (FIXTURES / 'navdata_bootstrap.bin').read_bytes()
+    assert len(boot) == len(real_boot) == 24
+    (header, state, options), (real_header, real_state, real_options) = _framing(boot), _framing(real_boot)
+    assert header == real_header and options == real_options == [(0xFFFF, 8)]
+    assert state & real_state & StateBit.NAVDATA_BOOTSTRAP
+    emulator.configured = True
+    demo = _framing(emulator.packet(full=False))
+    real_demo = _framing((FIXTURES / 'navdata_demo_inflight.bin').read_bytes())
+    assert demo[2][0] == real_demo[2][0] == (0, 148) and demo[2][-1] == (0xFFFF, 8)
+    assert demo[1] & real_demo[1] & StateBit.NAVDATA_DEMO
+    full = _framing(emulator.packet(full=True))
+    real_sizes = dict(_framing((FIXTURES / 'navdata_full_landed.bin').read_bytes())[2])
+    assert not full[1] & StateBit.NAVDATA_DEMO and len(full[2]) > 3
+    assert all(real_sizes[tag] == size for tag, size in full[2]), (full[2], real_sizes)
+
+
 def test_bootstrap_until_navdata_demo_then_demo_packets(drone):
     emulator, client = drone
     first = _navdata(emulator, client)
-    assert first.state & BOOTSTRAP and not first.options
+    assert first.state & StateBit.NAVDATA_BOOTSTRAP and not first.options
     s = CommandSequencer()
     _send(emulator, client, s.config('general:navdata_demo', 'TRUE', None))
-    assert emulator.state_bits & COMMAND_ACK
+    assert emulator.state_bits & StateBit.COMMAND_ACK
     _send(emulator, client, s.ctrl(5))
-    assert not emulator.state_bits & COMMAND_ACK
+    assert not emulator.state_bits & StateBit.COMMAND_ACK
     packet = _navdata(emulator, client)
-    while packet.state & BOOTSTRAP:
+    while packet.state & StateBit.NAVDATA_BOOTSTRAP:
         packet = decode(client.recvfrom(4096)[0])
     assert packet.ctrl_state == 'landed' and packet.options['demo']['vbat_flying_percentage'] == 90
 
@@ -78,9 +127,9 @@ def test_command_watchdog_sets_com_watchdog_and_comwdg_clears_it(drone):
     s = CommandSequencer()
     _send(emulator, client, s.ref(False))
     time.sleep(2.2)
-    assert emulator.state_bits & COM_WATCHDOG
+    assert emulator.state_bits & StateBit.COM_WATCHDOG
     _send(emulator, client, s.comwdg())
-    assert not emulator.state_bits & COM_WATCHDOG
+    assert not emulator.state_bits & StateBit.COM_WATCHDOG
 
 
 def test_motion_model_terminal_speed_climb_and_touchdown():
