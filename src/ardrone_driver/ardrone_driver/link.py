@@ -29,9 +29,10 @@ class DroneLink:
                  video_port: int = 5555, navdata_local_port: int = 5554, tick: float = 0.03,
                  on_navdata: Callable[[Navdata, float], None] | None = None,
                  on_frame: Callable[[DecodedFrame, float], None] | None = None,
-                 on_error: Callable[[str], None] | None = None, video: bool = True):
+                 on_error: Callable[[str], None] | None = None, video: bool = True,
+                 lock: threading.Lock | None = None):
         self.controller = controller
-        self.lock = threading.Lock()
+        self.lock = lock or threading.Lock()  # taken around every use of the controller (drone.Drone's)
         self.host = socket.gethostbyname(host)
         self.at_address = (self.host, at_port)
         self.navdata_address = (self.host, navdata_port)

@@ -33,9 +33,9 @@ from .at_commands import session_ids
 from .camera_switch import CameraSwitch
 from .control import Controller
 from .conversions import HOVER, pcmd_from_twist
+from .drone import Drone
 from .link import DroneLink
 from .messages import Variances, camera_info_for_image, camera_info_from_yaml, sensor_messages
-from .state_bits import StateBit
 from .parameters import initial_configs, parameter_specs
 from .navdata import Navdata
 from .video import CaptureClock, DecodedFrame
@@ -67,14 +67,13 @@ class ArdroneDriver(Node):
         self.infos = {name: camera_info_from_yaml(path, p[f'{name}_camera_frame'], scales[name])
                       for name, path in self.calibrations.items()}
         self._sized_infos: dict[tuple[str, int, int], CameraInfo] = {}
-        self.switch = CameraSwitch('front', p['switch_settle'])
-        self._configs_before_switch = 0
         self.capture_clock = CaptureClock(p['video_min_latency'])
         self.variances = Variances(p['orientation_variance'], p['angular_velocity_variance'],
                                    p['linear_acceleration_variance'])
         ids = session_ids()
-        self.controller = Controller(ids, p['command_timeout'], p['navdata_timeout'],
-                                     initial_configs=initial_configs(p, ids))
+        controller = Controller(ids, p['command_timeout'], p['navdata_timeout'],
+                                initial_configs=initial_configs(p, ids))
+        self.drone = Drone(controller, CameraSwitch('front', p['switch_settle']))
         self.pub = {
             'imu': self.create_publisher(Imu, 'ardrone/imu', qos_profile_sensor_data),
             'velocity': self.create_publisher(TwistStamped, 'ardrone/velocity', qos_profile_sensor_data),
@@ -92,18 +91,19 @@ class ArdroneDriver(Node):
         self.counters = {'navdata': 0, 'navdata_thinned': 0, 'frames': 0, 'frames_dropped_switching': 0,
                          'bad_cmd_vel': 0, 'foreign_commanders': 0, 'before_clock': 0}
         self._command('cmd_vel', Twist, self.on_cmd_vel, liveliness=self._commander_liveliness)
-        self._command('ardrone/takeoff', Empty, lambda _: self._do(self.controller.takeoff, 'takeoff'))
+        self._command('ardrone/takeoff', Empty, lambda _: self._do(self.drone.takeoff, 'takeoff'))
         self._command('ardrone/reset', Empty, self.on_reset)
-        self.create_subscription(Empty, 'ardrone/land', lambda _: self._do(self.controller.land, 'land'), 10)
+        self.create_subscription(Empty, 'ardrone/land', lambda _: self._do(self.drone.land, 'land'), 10)
         self.create_service(SetBool, 'ardrone/camera', self.on_camera)
         self.create_service(Trigger, 'ardrone/flat_trim', self.on_flat_trim)
         self._state = ''
         self._last_battery = 0.0
         self._last_sensors = -math.inf
         self._warned_bad_cmd = 0.0
-        self.link = DroneLink(self.controller, p['drone_ip'], p['at_port'], p['navdata_port'], p['video_port'],
+        self.link = DroneLink(self.drone.controller, p['drone_ip'], p['at_port'], p['navdata_port'], p['video_port'],
                               p['navdata_local_port'], on_navdata=self.on_navdata, on_frame=self.on_frame,
-                              on_error=lambda text: self.get_logger().warning(text), video=p['video'])
+                              on_error=lambda text: self.get_logger().warning(text), video=p['video'],
+                              lock=self.drone.lock)
         self.create_timer(0.2, self.publish_state)
         self.link.start()
         self.get_logger().info(f"talking to the AR.Drone at {p['drone_ip']} (AT {p['at_port']}, navdata "
@@ -122,8 +122,7 @@ class ArdroneDriver(Node):
     # Commands in --------------------------------------------------------------------------------------------------
 
     def _do(self, action, name: str) -> None:
-        with self.link.lock:
-            action()
+        action()
         self.get_logger().info(f'{name} requested')
 
     def on_cmd_vel(self, msg: Twist) -> None:
@@ -136,8 +135,7 @@ class ArdroneDriver(Node):
             if time.monotonic() - self._warned_bad_cmd > 1.0:
                 self._warned_bad_cmd = time.monotonic()
                 self.get_logger().warning(f'{exc}: ignored, hovering ({self.counters["bad_cmd_vel"]} so far)')
-        with self.link.lock:
-            self.controller.set_command(pcmd, time.monotonic())
+        self.drone.command(pcmd, time.monotonic())
 
     def _command(self, topic: str, kind, callback, liveliness=None) -> None:
         """A command topic's subscription: from the commander only (COMMANDER_QOS) if commander_only."""
@@ -162,38 +160,25 @@ class ArdroneDriver(Node):
                                    + (' (more than one: each is obeyed)' if event.alive_count > 1 else ''))
 
     def on_reset(self, _msg) -> None:
-        with self.link.lock:
-            self.controller.emergency(time.monotonic())
+        self.drone.emergency(time.monotonic())
         self.get_logger().warning('emergency toggle requested (ardrone/reset)')
 
     def on_camera(self, request, response):
         camera = 'bottom' if request.data else 'front'
-        with self.link.lock:
-            self.controller.configs.put('video:video_channel', 1 if request.data else 0)  # idempotent on the drone
-            if self.switch.request(camera):
-                self._configs_before_switch = len(self.controller.configs.done)
+        self.drone.switch_camera(camera)
         response.success, response.message = True, f'switching the stream to the {camera} camera'
         return response
 
     def _camera_of(self, frame: DecodedFrame, received: float) -> str | None:
         """The camera frame shows, or None while a switch is in progress (CameraSwitch says why)."""
-        with self.link.lock:
-            before = self.switch.camera
-            if self.switch.pending is not None and \
-                    'video:video_channel' in self.controller.configs.done[self._configs_before_switch:]:
-                self.switch.acknowledged(time.monotonic())
-            camera = self.switch.label(frame.stream_id, received)
-        if camera is not None and camera != before:
+        camera, changed = self.drone.camera_of(frame.stream_id, received, time.monotonic())
+        if changed:
             self.capture_clock.reset()
         return camera
 
     def on_flat_trim(self, _request, response):
-        with self.link.lock:
-            flying = bool((self.controller.state or 0) & StateBit.FLY)
-            if not flying:
-                self.controller.flat_trim()
-        response.success = not flying
-        response.message = 'flat trim sent' if not flying else 'refused: flat trim only on the ground'
+        response.success = self.drone.flat_trim()
+        response.message = 'flat trim sent' if response.success else 'refused: flat trim only on the ground'
         return response
 
     # Data out (called from DroneLink's threads) -------------------------------------------------------------------
@@ -287,9 +272,7 @@ class ArdroneDriver(Node):
         return self._sized_infos[key]
 
     def publish_state(self) -> None:
-        with self.link.lock:
-            connected = self.controller.link.connected
-        if not connected:
+        if not self.drone.connected:
             self._set_state('disconnected')
         self.pub['state'].publish(String(data=self._state))
 

@@ -23,6 +23,7 @@ from ardrone_driver import conversions
 from ardrone_driver.at_commands import pack, session_ids
 from ardrone_driver.camera_switch import CameraSwitch
 from ardrone_driver.control import Controller
+from ardrone_driver.drone import Drone
 from ardrone_driver.messages import Variances, camera_info_for_image, sensor_messages
 from ardrone_driver.navdata import NavdataError, Sequencer, decode
 from ardrone_driver.parameters import initial_configs
@@ -76,7 +77,10 @@ class Lockstep:
         self.emulator.last_command_time = 0.0
         p = self.driver = node_parameters(params_file, 'ardrone_driver', driver_specs())
         ids = session_ids()
-        self.link = Controller(ids, p['command_timeout'], p['navdata_timeout'], initial_configs=initial_configs(p, ids))
+        controller = Controller(ids, p['command_timeout'], p['navdata_timeout'],
+                                initial_configs=initial_configs(p, ids))
+        self.drone = Drone(controller, CameraSwitch('front', p['switch_settle']))
+        self.link = self.drone.controller  # its AT ticks and navdata, as DroneLink's threads drive them
         self.variances = Variances(p['orientation_variance'], p['angular_velocity_variance'],
                                    p['linear_acceleration_variance'])
         driver_share = Path(get_package_share_directory('ardrone_driver'))
@@ -85,8 +89,6 @@ class Lockstep:
         self.navdata_sequence = Sequencer()
         self.framer, self.decoder = PaveFramer(), VideoDecoder()
         self.capture_clock = CaptureClock(p['video_min_latency'])
-        self.switch = CameraSwitch('front', p['switch_settle'])
-        self._configs_before_switch = 0
         self.cores = Cores(params_file, pad)
         c = node_parameters(params_file, 'landing_controller', controller_specs())
         self.controller = LandingController(controller_config(c))
@@ -196,15 +198,11 @@ class Lockstep:
         """A PaVE frame arriving now: framed, decoded, labelled with its camera, stamped as the driver stamps it."""
         for frame in self.framer.feed(data):
             for picture in self.decoder.decode(frame):
-                if self.switch.pending is not None and \
-                        'video:video_channel' in self.link.configs.done[self._configs_before_switch:]:
-                    self.switch.acknowledged(self.t)
-                before = self.switch.camera
-                camera = self.switch.label(picture.stream_id, self.t)
+                camera, changed = self.drone.camera_of(picture.stream_id, self.t, self.t)
                 if camera is None:
                     self.counters['frames_dropped_switching'] += 1
                     continue
-                if camera != before:
+                if changed:
                     self.capture_clock.reset()
                 self.counters['frames'] += 1
                 stamp = _stamp(self.capture_clock.capture_ns(picture.timestamp_ms, int(round(self.t * 1e9))) * 1e-9)
@@ -244,17 +242,15 @@ class Lockstep:
                                         r['heading'])
         for action in decision.actions:
             if action is Action.TAKEOFF:
-                self.link.takeoff()
+                self.drone.takeoff()
             elif action is Action.LAND:
-                self.link.land()
+                self.drone.land()
                 self.series['land'].append(self.t)
             elif action in (Action.CAMERA_FRONT, Action.CAMERA_BOTTOM):
                 bottom = action is Action.CAMERA_BOTTOM
-                self.link.configs.put('video:video_channel', 1 if bottom else 0)
-                if self.switch.request('bottom' if bottom else 'front'):
-                    self._configs_before_switch = len(self.link.configs.done)
+                self.drone.switch_camera('bottom' if bottom else 'front')
         c = decision.command
-        self.link.set_command(conversions.pcmd_from_twist(c.forward, c.left, c.up, 0.0, 0.0, c.turn_left), self.t)
+        self.drone.command(conversions.pcmd_from_twist(c.forward, c.left, c.up, 0.0, 0.0, c.turn_left), self.t)
         self.series['cmd'].append(Command(self.t, c.forward, c.left, c.up, c.turn_left))
         self.series['events'] += [Event(self.t, event) for event in decision.events]
         if not self.series['phase'] or self.series['phase'][-1].phase != decision.phase:
