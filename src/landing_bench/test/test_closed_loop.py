@@ -285,10 +285,26 @@ def test_a_dropout_that_lasts_relocates_with_the_front_camera_after_dropout_time
     relocated = phases.index('relocate')
     assert wait < 0.04 * relocated - LOST_AT < wait + 0.1 and 'camera_bottom' not in actions, history
     assert 'did not come back' in history[-2][2] and 'retry 1' in history[-2][2]
-    assert history[-1][1:] == ('approach', 'pad found again (front camera)')
+    assert history[-1][1:] == ('approach', 'pad found again (ahead, front camera)')
 
 
 def test_a_pad_below_the_front_view_is_a_departure_at_once():
     phases, actions, history = _approach_with_the_marker_lost((-1.0, 0.0, 0.75), lost_for=0.5)  # 37 deg below
     left = phases.index('align')
     assert LOST_AT <= 0.04 * left <= LOST_AT + 0.25 and history[-1][2] == 'the pad left the front view'
+
+
+def test_a_fix_that_arrives_after_the_search_turned_to_the_bottom_camera_still_approaches():
+    """The paper's start: the front camera's last frames are analysed after the search's look ahead has ended and
+    the stream shows the bottom camera; the pad is 2.7 m ahead, so approach it (align there would fly blind)."""
+    from landing_controller.phases import Estimate, LandingController
+    controller = LandingController()
+    controller.start()
+    actions, t = [], 0.0
+    while t < ControllerConfig().search_look_time + 0.2:
+        actions += controller.step(t, None, 'flying', altitude=0.75, flow_velocity=(0.0, 0.0), heading=0.0).actions
+        t += 0.04
+    assert controller.phase == 'search' and actions[-1] == 'camera_bottom'
+    position = np.array([-2.3, -1.5, 0.75])
+    controller.step(t, Estimate(t, position, np.zeros(3), math.atan2(1.5, 2.3), 0.02), 'flying')
+    assert controller.history[-1][1:] == ('approach', 'pad seen (ahead, bottom camera)')

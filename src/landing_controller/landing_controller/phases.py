@@ -274,6 +274,7 @@ class Action(str, Enum):
 
 
 FRONT_CAMERA_AHEAD = 0.21  # m: the front camera ahead of base_link (the mounting in config/landing.yaml)
+BOTTOM_REACH = 0.45  # m per m of height: the farthest the bottom camera sees to a side (24 degrees, its calibration)
 FRONT_NEAREST = 1.2  # m: the front camera reads the pad no nearer, from any search height (bench_search_view)
 FRONT_READ_BELOW = 0.21  # rad below the horizon where it reads the marker best (10-15 degrees, bench_search_view)
 HOLDING = (Phase.ALIGN, Phase.DESCEND, Phase.TOUCHDOWN)  # phases over the pad: guidance keeps its integral between them
@@ -483,8 +484,7 @@ class LandingController:
 
     def _search(self, t, est, drone_state):
         if est is not None and est.sigma < self.c.sigma_known:
-            self._enter(Phase.APPROACH if self._camera == 'front' else Phase.ALIGN, t,
-                        f'pad seen ({self._camera} camera)')
+            self._enter_seen(t, est, 'pad seen')
             return HOVER
         if self._timed_out(t, self.c.search_timeout):
             return HOVER
@@ -496,6 +496,16 @@ class LandingController:
                                   self.c.limits.control_vz_max))
         accel, velocity, yaw = self._search_hold()
         return to_command(accel, velocity, yaw, climb, yaw_rate, self.c.limits)
+
+    def _enter_seen(self, t: float, est: Estimate, what: str) -> None:
+        """The pad is seen: approach it if it lies beyond switch_distance and beyond anything the bottom camera
+        reaches from this height (so the front camera saw it), else align over it. By where the pad is, not by
+        the stream: a fix from the front camera's last frames can arrive after a search switched to the bottom
+        camera (a busy machine once sent the paper's start into align 2.7 m out that way)."""
+        distance = float(np.linalg.norm(est.position[:2]))
+        ahead = distance >= self.c.switch_distance and distance > BOTTOM_REACH * max(est.position[2], 0.0)
+        self._enter(Phase.APPROACH if ahead else Phase.ALIGN, t,
+                    f"{what} ({'ahead' if ahead else 'below'}, {self._camera} camera)")
 
     def _use_camera(self, camera: str) -> None:
         """Switch the video to camera ('front' or 'bottom') unless it shows that one already."""
@@ -605,8 +615,7 @@ class LandingController:
     def _relocate(self, t, est, drone_state):
         """Find the pad again around where the estimate puts it, with the camera that can see it from there."""
         if est is not None and est.sigma < self.c.found_sigma:
-            self._enter(Phase.APPROACH if self._camera == 'front' else Phase.ALIGN, t,
-                        f'pad found again ({self._camera} camera)')
+            self._enter_seen(t, est, 'pad found again')
             return HOVER
         if self._timed_out(t, self.c.relocate_timeout) or est is None:
             return HOVER
