@@ -1,5 +1,5 @@
 """The code's style, as ruff.toml sets it: pycodestyle and pyflakes clean, and a docstring on every public module,
-class and function of the packages."""
+class, method and function of the packages."""
 import subprocess
 import sys
 from pathlib import Path

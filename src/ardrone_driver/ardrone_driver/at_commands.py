@@ -53,6 +53,7 @@ class CommandSequencer:
         self.sequence = 0
 
     def next(self) -> int:
+        """The next sequence number (each AT command carries one, increasing)."""
         self.sequence += 1
         return self.sequence
 
@@ -61,6 +62,7 @@ class CommandSequencer:
         self.sequence = 0
 
     def ref(self, takeoff: bool, emergency: bool = False) -> str:
+        """AT*REF: take off (or land) and the emergency toggle."""
         return command('REF', self.next(), REF_BASE | (REF_TAKEOFF if takeoff else 0) |
                        (REF_EMERGENCY if emergency else 0))
 
@@ -71,17 +73,21 @@ class CommandSequencer:
         return command('PCMD', self.next(), 1, *(float(_clamp(v)) for v in (roll, pitch, gaz, yaw)))
 
     def pcmd_mag(self, roll: float, pitch: float, gaz: float, yaw: float, hover: bool) -> str:
+        """AT*PCMD_MAG: the movement command with the magnetometer fields zero (hover, or progressive)."""
         if hover:
             return command('PCMD_MAG', self.next(), 0, 0, 0, 0, 0, 0, 0)
         return command('PCMD_MAG', self.next(), 1, *(float(_clamp(v)) for v in (roll, pitch, gaz, yaw)), 0, 0)
 
     def ftrim(self) -> str:
+        """AT*FTRIM: flat trim (the drone levels its attitude reference; on the ground only)."""
         return command('FTRIM', self.next())
 
     def comwdg(self) -> str:
+        """AT*COMWDG: reset the communication watchdog."""
         return command('COMWDG', self.next())
 
     def ctrl(self, mode: int) -> str:
+        """AT*CTRL: a control mode (5 acknowledges a config command)."""
         return command('CTRL', self.next(), mode, 0)
 
     def config(self, key: str, value: str, ids: tuple[str, str, str] | None) -> str:
@@ -131,14 +137,17 @@ class ConfigQueue:
         self._tries = 0
 
     def put(self, key: str, value) -> None:
+        """Queue the config key = value (booleans as TRUE/FALSE) to be sent and acknowledged in turn."""
         text = ('TRUE' if value else 'FALSE') if isinstance(value, bool) else str(value)
         self.queue.append(_Pending(key, text))
 
     @property
     def busy(self) -> bool:
+        """Whether a config is waiting or in its send-acknowledge cycle."""
         return self._phase != 'idle' or bool(self.queue)
 
     def step(self, sequencer: CommandSequencer, state: int | None) -> list[str]:
+        """The AT commands that move the config cycle on, given the drone's state word (None: no navdata yet)."""
         acked = state is not None and bool(state & StateBit.COMMAND_ACK)
         if self._phase == 'idle':
             if acked:

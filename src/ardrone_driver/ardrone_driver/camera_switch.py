@@ -30,6 +30,7 @@ class CameraSwitch:
 
     @property
     def pending(self) -> str | None:
+        """The camera asked for and not yet shown, or None."""
         return self._pending
 
     def acknowledged(self, now: float) -> None:

@@ -65,13 +65,16 @@ class Controller:
                 self.configs.put(key, value)
 
     def set_command(self, pcmd: Pcmd, now: float) -> None:
+        """The movement command to send from now on."""
         self._pcmd, self._pcmd_time = pcmd, now
 
     def takeoff(self) -> None:
+        """Ask to fly: REF with the take-off bit until the drone reports flying."""
         self.flying_wanted = True
         self._asked_during_gap = not self.link.connected
 
     def land(self) -> None:
+        """Ask to land: REF without the take-off bit."""
         self.flying_wanted = False
         self._asked_during_gap = not self.link.connected
 
@@ -80,11 +83,13 @@ class Controller:
         self._emergency_from = (bool((self.state or 0) & StateBit.EMERGENCY), now)
 
     def flat_trim(self) -> None:
+        """Send one FTRIM at the next tick."""
         self._once.append('FTRIM')
 
     # Output -------------------------------------------------------------------------------------------------------
 
     def current_pcmd(self, now: float) -> Pcmd:
+        """The command to send at now: the last one, or hover once it is older than command_timeout."""
         if now - self._pcmd_time > self.command_timeout:
             return HOVER
         return self._pcmd

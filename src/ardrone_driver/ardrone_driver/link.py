@@ -55,10 +55,12 @@ class DroneLink:
             self._threads.append(threading.Thread(target=self._video_loop, name='ardrone-video', daemon=True))
 
     def start(self) -> None:
+        """Start the AT, navdata and video threads."""
         for thread in self._threads:
             thread.start()
 
     def stop(self) -> None:
+        """Stop the threads and close the sockets."""
         self._stop.set()
         for thread in self._threads:
             thread.join(timeout=3.0)

@@ -80,11 +80,13 @@ class Navdata:
     checksum: int = 0
 
     def bit(self, name: str) -> bool:
+        """Whether the state bit of this name (StateBit's, lower case) is set."""
         number = next(k for k, v in STATE_BITS.items() if v == name)
         return bool(self.state >> number & 1)
 
     @property
     def flags(self) -> dict[str, bool]:
+        """Every state bit by name."""
         return {name: bool(self.state >> bit & 1) for bit, name in STATE_BITS.items()}
 
     @property
@@ -246,6 +248,7 @@ class Sequencer:
         self.out_of_order = 0
 
     def accept(self, packet: Navdata) -> bool:
+        """Whether to use packet (its sequence is newer, or the drone restarted its count); counts the others."""
         if packet.state >> 30 & 1 or self.last is None or packet.sequence > self.last:
             self.last = packet.sequence
             return True
@@ -253,4 +256,5 @@ class Sequencer:
         return False
 
     def reset(self) -> None:
+        """Forget the last sequence (a new link)."""
         self.last = None

@@ -126,6 +126,7 @@ class ArdroneDriver(Node):
         self.get_logger().info(f'{name} requested')
 
     def on_cmd_vel(self, msg: Twist) -> None:
+        """cmd_vel -> the PCMD to send; a bad message is counted and hovers."""
         try:
             pcmd = pcmd_from_twist(msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x, msg.angular.y,
                                    msg.angular.z)
@@ -160,10 +161,12 @@ class ArdroneDriver(Node):
                                    + (' (more than one: each is obeyed)' if event.alive_count > 1 else ''))
 
     def on_reset(self, _msg) -> None:
+        """landing_ekf/reset: start the filter over."""
         self.drone.emergency(time.monotonic())
         self.get_logger().warning('emergency toggle requested (ardrone/reset)')
 
     def on_camera(self, request, response):
+        """ardrone/camera (true: bottom): switch the video stream."""
         camera = 'bottom' if request.data else 'front'
         self.drone.switch_camera(camera)
         response.success, response.message = True, f'switching the stream to the {camera} camera'
@@ -177,6 +180,7 @@ class ArdroneDriver(Node):
         return camera
 
     def on_flat_trim(self, _request, response):
+        """ardrone/flat_trim: flat trim, refused in flight."""
         response.success = self.drone.flat_trim()
         response.message = 'flat trim sent' if response.success else 'refused: flat trim only on the ground'
         return response
@@ -184,6 +188,7 @@ class ArdroneDriver(Node):
     # Data out (called from DroneLink's threads) -------------------------------------------------------------------
 
     def on_navdata(self, packet: Navdata, _received: float) -> None:
+        """A navdata packet from the link's thread: published as IMU, velocity, sonar, battery and state."""
         try:
             self._publish_navdata(packet)
         except Exception as exc:  # noqa: BLE001 - one bad packet must not stop the navdata thread
@@ -223,6 +228,7 @@ class ArdroneDriver(Node):
                 self.pub[name].publish(msg)
 
     def on_frame(self, frame: DecodedFrame, received: float) -> None:
+        """A decoded video frame from the link's thread: published with its camera's camera_info."""
         try:
             self._publish_frame(frame, received)
         except Exception as exc:  # noqa: BLE001 - one bad frame must not stop the video thread
@@ -272,6 +278,7 @@ class ArdroneDriver(Node):
         return self._sized_infos[key]
 
     def publish_state(self) -> None:
+        """ardrone/state at 5 Hz (disconnected when navdata stopped)."""
         if not self.drone.connected:
             self._set_state('disconnected')
         self.pub['state'].publish(String(data=self._state))
@@ -282,6 +289,7 @@ class ArdroneDriver(Node):
             self._state = state
 
     def destroy_node(self):
+        """Stop the link before the node goes."""
         self.link.stop()
         return super().destroy_node()
 

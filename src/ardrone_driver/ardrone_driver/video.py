@@ -33,10 +33,12 @@ class PaveFrame:
 
     @property
     def frame_type(self) -> str:
+        """I, P or IDR (or unknown), from the PaVE header."""
         return FRAME_TYPES.get(self.header['frame_type'], 'unknown')
 
     @property
     def is_idr(self) -> bool:
+        """Whether the frame starts a GOP (the decoder can begin here)."""
         return self.header['frame_type'] == 1
 
 
@@ -65,6 +67,7 @@ class PaveFramer:
         self.resyncs = 0
 
     def feed(self, data: bytes) -> list[PaveFrame]:
+        """Bytes from the TCP stream in; the whole PaVE frames they complete out."""
         self._buffer += data
         out = []
         while True:
@@ -117,6 +120,7 @@ class VideoDecoder:
         self.last_error = ''
 
     def decode(self, frame: PaveFrame) -> list[DecodedFrame]:
+        """One PaVE frame into the pictures it completes (none before the first IDR, or on an error)."""
         if frame.header['video_codec'] != CODEC_H264:
             self.errors += 1
             self.last_error = f"codec {frame.header['video_codec']} is not H.264 (4)"
@@ -151,8 +155,10 @@ class CaptureClock:
         self._offsets: deque[int] = deque(maxlen=window)
 
     def capture_ns(self, drone_ms: int, received_ns: int) -> int:
+        """When a frame of drone clock drone_ms was captured, on the receiving clock (ns)."""
         self._offsets.append(received_ns - drone_ms * 1_000_000)
         return drone_ms * 1_000_000 + min(self._offsets) - self.min_latency_ns
 
     def reset(self) -> None:
+        """Start over (the stream changed camera)."""
         self._offsets.clear()

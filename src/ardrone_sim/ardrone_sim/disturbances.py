@@ -25,6 +25,7 @@ class Window:
     duration: float
 
     def active(self, t: float | None) -> bool:
+        """Whether flight time t falls in the window (None: the flight has not started)."""
         return t is not None and self.at <= t < self.at + self.duration
 
 
@@ -117,4 +118,5 @@ class Disturbances:
         return hidden
 
     def navdata_lost(self, t: float | None) -> bool:
+        """Whether no navdata is sent at flight time t."""
         return any(d.active(t) for d in self.navdata_dropouts)

@@ -172,6 +172,7 @@ class DroneEmulator:
         return self
 
     def stop(self) -> None:
+        """Stop the threads and close the sockets."""
         self._stop.set()
         for thread in self._threads:
             thread.join(timeout=3.0)

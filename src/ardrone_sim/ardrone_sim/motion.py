@@ -74,6 +74,7 @@ class MotionModel:
 
     @property
     def c2(self) -> float:
+        """The speed model's c2 (acceleration = c1 (c2 sin(tilt) - speed)): G / c1."""
         return G / self.dyn.c1
 
     def step(self, dt: float, takeoff: bool, pcmd: tuple | None) -> None:
@@ -166,9 +167,11 @@ class MotionModel:
             s.velocity[:] = 0.0
 
     def emergency(self) -> None:
+        """Cut the motors: the drone falls and stays down."""
         self.state.mode = 'emergency'
 
     def reset_emergency(self) -> None:
+        """Clear the emergency once the drone is on the ground."""
         if self.state.mode == 'emergency' and self.state.position[2] <= 0.0:
             self.state.mode = 'landed'
 

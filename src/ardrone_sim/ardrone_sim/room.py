@@ -24,6 +24,7 @@ class GaussMarkov:
         self.value = rng.normal(0.0, self.sigma, size) if self.sigma > 0 else np.zeros(size)
 
     def step(self, dt: float) -> np.ndarray:
+        """The process after dt more seconds."""
         if self.sigma > 0.0 and dt > 0.0:
             a = math.exp(-dt / self.tau)
             self.value = a * self.value + self.sigma * math.sqrt(1.0 - a * a) * self.rng.normal(0.0, 1.0,
@@ -39,6 +40,7 @@ class Banded:
         self.process = GaussMarkov(1.0 if high > low else 0.0, tau, rng)
 
     def step(self, dt: float) -> float:
+        """The value after dt more seconds, within the band."""
         u = float(self.process.step(dt)[0])
         middle, half = 0.5 * (self.low + self.high), 0.5 * (self.high - self.low)
         return float(np.clip(middle + half * u / 2.0, self.low, self.high))
@@ -60,6 +62,7 @@ class Gusts:
         self.process = GaussMarkov(air.gust_sigma, air.gust_tau, rng, size=2)
 
     def step(self, dt: float) -> np.ndarray:
+        """The gust acceleration (m/s^2, x and y) after dt more seconds."""
         return self.process.step(dt)
 
 
@@ -72,8 +75,10 @@ class FlowError:
         self.walk, self.scale, self.rng = float(walk), float(scale), rng
 
     def step(self, dt: float) -> None:
+        """Let the bias wander for dt more seconds."""
         if self.walk > 0.0 and dt > 0.0:
             self.bias = self.bias + self.walk * math.sqrt(dt) * self.rng.normal(0.0, 1.0, 2)
 
     def error(self, velocity_forward_left: np.ndarray) -> np.ndarray:
+        """The flow velocity's error at this true velocity (forward, left): bias and scale."""
         return self.bias + self.scale * np.asarray(velocity_forward_left, float)

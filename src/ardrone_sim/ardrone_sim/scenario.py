@@ -50,6 +50,7 @@ class SimScenario:
     navdata_dropouts: list = field(default_factory=list)  # [{at: s, duration: s}]
 
     def disturbances(self) -> Disturbances:
+        """The scenario's timed events, parsed and checked."""
         return Disturbances.parse(self.gusts, self.occlusions, self.navdata_dropouts)
 
 

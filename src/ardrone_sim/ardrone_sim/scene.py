@@ -97,6 +97,7 @@ class CameraScene:
                                      for m in pad.markers])
 
     def __call__(self, channel: int, state, markers: bool = True) -> np.ndarray | None:
+        """The frame camera channel (0 front, 1 bottom) takes of state (markers False: occluded), as RGB."""
         renderer = self.renderers[channel]
         if channel == 0 and self.front_hd is not None and self.codec() == 131:
             renderer = self.front_hd

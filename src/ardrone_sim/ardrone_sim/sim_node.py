@@ -55,6 +55,7 @@ class SimNode(Node):
         return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
     def publish_truth(self) -> None:
+        """sim/ground_truth: the drone's true pose and velocity in landing_pad."""
         stamp = self.sim_time() if self._publishes_clock else self.get_clock().now().to_msg()
         self.truth.publish(truth_message(self.emulator, stamp))
 
@@ -67,6 +68,7 @@ class SimNode(Node):
             self._frame_errors = errors
 
     def destroy_node(self):
+        """Stop the emulated drone and log what it sent."""
         self.emulator.stop()
         stats = self.emulator.stats
         self.get_logger().info(f'stopped: {stats["navdata_sent"]} navdata packets sent, {stats["navdata_dropped"]} '

@@ -40,6 +40,7 @@ class Detection:
 
     @classmethod
     def empty(cls) -> Detection:
+        """A detection of nothing."""
         return cls(np.zeros(0, np.int64), np.zeros((0, 4, 2)))
 
     def __len__(self) -> int:

@@ -58,6 +58,7 @@ class PadPoseEstimator:
         self._last_R: np.ndarray | None = None
 
     def reset(self) -> None:
+        """Forget the tracked marker and the last rotation (a new stream)."""
         self.detector.reset()
         self._last_R = None
 

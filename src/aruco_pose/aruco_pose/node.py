@@ -78,15 +78,18 @@ class ArucoPoseNode(Node):
             self.get_logger().warning(text)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
+        """A camera_info: the camera model of its frame_id."""
         self.stream.camera_info(msg)
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     def on_imu(self, msg: Imu) -> None:
+        """An IMU sample: attitude for the images waiting for it."""
         self._publish_all(self.stream.imu_sample(msg, self._now()))
 
     def on_image(self, msg: Image) -> None:
+        """An image: analysed once the IMU has reached its stamp (or after imu_wait)."""
         self._publish_all(self.stream.offer(msg, self._now()))
 
     def _publish_all(self, analysed: list) -> None:

@@ -40,6 +40,7 @@ class Pad:
     markers: tuple[PadMarker, ...]
 
     def marker(self, marker_id: int) -> PadMarker | None:
+        """The pad's marker of this id, or None."""
         return next((m for m in self.markers if m.id == marker_id), None)
 
 

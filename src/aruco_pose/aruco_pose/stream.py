@@ -115,6 +115,7 @@ class ImageStream:
         self.use_imu, self.imu_max_age, self.imu_wait = p['use_imu'], p['imu_max_age'], p['imu_wait']
 
     def camera_info(self, msg) -> None:
+        """Keep the camera model of a camera_info message; a bad one is counted."""
         try:
             self.cameras[msg.header.frame_id] = CameraModel.from_fields(
                 msg.header.frame_id, msg.width, msg.height, msg.k, msg.d)

@@ -104,12 +104,14 @@ class Bag:
         self.close()
 
     def close(self) -> None:
+        """Close the bag."""
         if self._reader is not None:
             self._reader.close()
             self._reader = None
 
     @property
     def duration(self) -> float:
+        """Seconds from the first message to the last."""
         return max(self.end - self.start, 0) * 1e-9
 
     def messages(self, start_offset: float = 0.0) -> Iterator[BagMessage]:
@@ -185,6 +187,7 @@ class BagWriter:
         return True
 
     def close(self) -> None:
+        """Close the bag and name its files and distribution as Jazzy's recorder does."""
         self._writer.close()
         self._name_as_rosbag2()
 

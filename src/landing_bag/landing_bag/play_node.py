@@ -42,6 +42,7 @@ class Player(Node):
         self.published = 0
 
     def tick(self, bag_time: int) -> None:
+        """Publish /clock at bag_time (ns), when playing on the bag's clock."""
         if self.clock is not None:
             msg = Clock()
             msg.clock.sec, msg.clock.nanosec = divmod(bag_time, 1_000_000_000)

@@ -89,6 +89,7 @@ class Recorder(Node):
         return self.wanted is None or topic in self.wanted
 
     def record(self, topic: str, msgtype: str, data: bytes) -> None:
+        """Write one serialized message, stamped with its arrival."""
         if not self.writer.write(topic, msgtype, data, self.get_clock().now().nanoseconds):
             self.get_logger().warning(f'not recording {topic}: {self.writer.refused[topic]}', once=True)
 

@@ -101,6 +101,7 @@ class Baseline:
         self.detector = cv2.aruco.ArucoDetector(dictionary, cv2.aruco.DetectorParameters())
 
     def pose(self, gray, camera, up):
+        """The pad's rotation and translation in the camera (OpenCV's plain detector and solvePnP), or None."""
         corners, ids, _ = self.detector.detectMarkers(gray)
         if ids is None or MARKER_ID not in np.asarray(ids).reshape(-1):
             return None
@@ -125,10 +126,12 @@ class Ours:
         self.estimator = PadPoseEstimator(pad, refinement, tracking, SolverConfig())
 
     def pose(self, gray, camera, up):
+        """The pad's rotation and translation in the camera (aruco_pose's estimator), or None."""
         _, cam = self.estimator.camera_pose(gray, camera, up if self.imu else None)
         return None if cam is None else (cam.R, cam.t)
 
     def full_frame_runs(self) -> int:
+        """How many whole-frame searches the estimator ran."""
         return self.estimator.detector.full_frame_runs
 
 

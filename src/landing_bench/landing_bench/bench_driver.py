@@ -53,6 +53,7 @@ class TaggedEmulator(DroneEmulator):
         super().__init__(config, self._frames)
 
     def packet(self, full: bool) -> bytes:
+        """The next navdata packet, its heading turned a little each time (every packet differs)."""
         with self.lock:
             self.model.state.psi = math.radians(((self.sequence + 1) % 3600) / 10.0 - 180.0)
         data = super().packet(full)

@@ -47,6 +47,7 @@ class Campaign:
 
     @property
     def workers(self) -> int:
+        """How many workers the cluster has."""
         return len(self.client.scheduler_info(n_workers=-1)['workers'])
 
     def map(self, trial: Callable[..., dict], items: Iterable, label: str) -> list[dict]:
@@ -67,6 +68,7 @@ class Campaign:
         return results
 
     def close(self) -> None:
+        """Close the client and the local cluster, if one was started."""
         self.client.close()
         if self._cluster is not None:
             self._cluster.close()
@@ -87,6 +89,7 @@ class Progress:
         self._draw()
 
     def step(self) -> None:
+        """One more trial done (redrawn at most twice a second)."""
         self.done += 1
         if self.done == self.total or time.monotonic() - self._drawn >= 0.5:  # at most twice a second
             self._draw()
@@ -102,6 +105,7 @@ class Progress:
               f'  {rate:.1f}/min{eta}   ', end='', file=sys.stderr, flush=True)
 
     def close(self) -> None:
+        """End the bar's line."""
         print(file=sys.stderr, flush=True)
 
 

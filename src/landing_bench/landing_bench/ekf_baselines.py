@@ -23,10 +23,12 @@ class VisionOnly:
         self.fixes: list[tuple[float, np.ndarray]] = []
 
     def feed(self, e: Event) -> None:
+        """Keep the last two vision fixes."""
         if e.kind == 'vision':
             self.fixes = (self.fixes + [(e.stamp, np.asarray(e.data[0]))])[-2:]
 
     def output(self, t: float):
+        """The last fix held (and the velocity of the last two), or None before any."""
         if not self.fixes:
             return None
         velocity = np.zeros(3)
@@ -52,6 +54,7 @@ class PaperScheme:
         self.attitude: Attitude | None = None
 
     def feed(self, e: Event) -> None:
+        """One sensor event into the paper's filter."""
         if e.kind == 'imu':
             self.attitude = Attitude(*e.data[0])
             return
@@ -81,6 +84,7 @@ class PaperScheme:
             self.t = t
 
     def output(self, t: float):
+        """The filter's estimate predicted to t, or None before it started."""
         if self.t is None:
             return None
         dt = max(0.0, t - self.t)

@@ -40,6 +40,7 @@ class Claim:
     lock: IO
 
     def release(self) -> None:
+        """Give the domain back."""
         self.lock.close()
 
 

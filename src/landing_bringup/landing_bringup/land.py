@@ -201,9 +201,11 @@ class Monitor:
 
     @property
     def phase(self):
+        """The controller's phase last heard, or None."""
         return self.series['phase'][-1].phase if self.series['phase'] else None
 
     def spin(self, seconds: float) -> None:
+        """Handle messages for seconds."""
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             rclpy.spin_once(self.node, timeout_sec=max(0.0, end - time.monotonic()))

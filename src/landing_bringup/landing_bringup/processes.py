@@ -111,6 +111,7 @@ class ProcessGroup:
         self.children: dict[str, subprocess.Popen] = {}
 
     def start(self, label: str, argv: list[str], env: dict[str, str]) -> subprocess.Popen:
+        """Start a child process in a session of its own, its output in LABEL.log of the run folder."""
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log = open(self.log_dir / f'{label}.log', 'wb')
         child = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
@@ -124,6 +125,7 @@ class ProcessGroup:
         return {label: c.returncode for label, c in self.children.items() if c.poll() is not None}
 
     def log_tail(self, label: str, lines: int = 5) -> str:
+        """The last lines of a child's log."""
         path = self.log_dir / f'{label}.log'
         return '\n'.join(path.read_text(errors='replace').splitlines()[-lines:]) if path.exists() else ''
 

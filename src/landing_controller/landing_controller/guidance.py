@@ -37,9 +37,11 @@ class Pid:
         self.integral = 0.0
 
     def reset(self) -> None:
+        """Zero the integral."""
         self.integral = 0.0
 
     def step(self, error: float, velocity: float, dt: float, integrate: bool = True) -> float:
+        """The acceleration (m/s^2) for this error (m) and velocity (m/s) over dt, integrating if asked."""
         if integrate and self.g.ki > 0.0:
             bound = self.g.integral_limit / self.g.ki
             self.integral = float(np.clip(self.integral + error * dt, -bound, bound))
@@ -72,6 +74,7 @@ class Command:
 
     @property
     def is_hover(self) -> bool:
+        """Whether this is the hover command (all zero)."""
         return self.forward == self.left == self.up == self.turn_left == 0.0
 
 

@@ -68,6 +68,7 @@ class LandingControllerNode(Node):
         self.controller.reconfigure(controller_config(values))
 
     def on_odom(self, msg: Odometry) -> None:
+        """landing/odom: the estimate the next tick flies on (NaN or inf ignored)."""
         estimate = estimate_from_odometry(msg)
         if estimate is None:
             self.get_logger().warning('landing/odom with NaN or inf ignored', throttle_duration_sec=1.0)
@@ -75,29 +76,36 @@ class LandingControllerNode(Node):
         self.estimate = estimate
 
     def on_battery(self, msg: BatteryState) -> None:
+        """ardrone/battery: the charge left."""
         if math.isfinite(msg.percentage):
             self.battery = msg.percentage
 
     def on_sonar(self, msg: Range) -> None:
+        """ardrone/sonar: the height above the floor."""
         self.altitude = altitude_of(msg)
 
     def on_velocity(self, msg: TwistStamped) -> None:
+        """ardrone/velocity: the drone's own flow velocity."""
         self.flow = flow_of(msg)
 
     def on_imu(self, msg: Imu) -> None:
+        """ardrone/imu: the heading, for the search's dead reckoning."""
         self.heading = heading_of(msg)
 
     def on_start(self, _request, response):
+        """landing/start: begin a landing (refused while one runs)."""
         response.success = self.controller.start()
         response.message = 'landing started' if response.success else f'busy: {self.controller.phase}'
         return response
 
     def on_abort(self, _request, response):
+        """landing/abort: abort now (the failsafe lands or hovers)."""
         self.controller.abort('abort requested (landing/abort)')
         response.success, response.message = True, 'aborting'
         return response
 
     def tick(self) -> None:
+        """One control step: the decision's command, actions and phase published."""
         now = self.get_clock().now().nanoseconds * 1e-9
         decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude, self.flow,
                                         self.heading)

@@ -343,6 +343,7 @@ class LandingController:
     # Requests -----------------------------------------------------------------------------------------------------
 
     def start(self) -> bool:
+        """Ask to begin a landing at the next step; False while one is under way."""
         if self.phase not in (Phase.IDLE, Phase.LANDED, Phase.ABORTED):
             return False
         self._start_requested = True
@@ -350,6 +351,7 @@ class LandingController:
         return True
 
     def abort(self, reason: str = 'abort requested') -> None:
+        """Abort at the next step, for reason."""
         self._abort_reason = reason
 
     # The loop -----------------------------------------------------------------------------------------------------

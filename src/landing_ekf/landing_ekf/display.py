@@ -43,6 +43,7 @@ class FlownPath:
         return True
 
     def clear(self) -> None:
+        """Forget the path so far."""
         self.poses.clear()
         self._last = None
 

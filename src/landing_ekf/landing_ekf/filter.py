@@ -107,14 +107,17 @@ class Estimate:
 
     @property
     def position(self) -> np.ndarray:
+        """The estimated position (m, landing_pad)."""
         return self.x[model.P]
 
     @property
     def velocity(self) -> np.ndarray:
+        """The estimated velocity (m/s, landing_pad)."""
         return self.x[model.V]
 
     @property
     def yaw(self) -> float | None:
+        """The heading in landing_pad: the IMU's yaw turned by the estimated offset (None without an attitude)."""
         return None if self.attitude is None else model.wrap(self.attitude.yaw + self.x[O])
 
 
@@ -162,6 +165,7 @@ class LandingFilter:
 
     @property
     def initialised(self) -> bool:
+        """Whether the filter has started (on two fixes that agree)."""
         return self.t is not None
 
     # Inputs -------------------------------------------------------------------------------------------------------
@@ -219,6 +223,7 @@ class LandingFilter:
         return float(d @ np.linalg.solve(S, d)) <= self._gates[3]
 
     def add_velocity(self, t: float, body_velocity) -> str:
+        """A flow velocity (body frame) at t: fused, or why not."""
         if not self.initialised and self._first_fix is None:
             return self._count('waiting_for_vision')
         if t - self._last_velocity_t < self.config.velocity_min_interval:
@@ -227,6 +232,7 @@ class LandingFilter:
         return self._add_or_keep(_Entry(t, self._next(), 'velocity', np.asarray(body_velocity, float), None))
 
     def add_sonar(self, t: float, distance: float) -> str:
+        """A sonar height at t: fused, or why not."""
         if not self.config.sonar_min <= distance <= self.config.sonar_max:
             return self._count('sonar_out_of_range')
         if not self.initialised and self._first_fix is None:
@@ -255,6 +261,7 @@ class LandingFilter:
         return Estimate(t, x, P, self._latest_attitude(t))
 
     def attitude_at(self, t: float) -> Attitude | None:
+        """The IMU attitude nearest t within imu_max_age, or None."""
         sample = self._imu_near(t)
         return None if sample is None else sample.attitude
 

@@ -27,6 +27,7 @@ class Track:
     seconds: float = 0.0
 
     def arrays(self):
+        """The samples as numpy arrays, by name."""
         return {k: np.array(v) for k, v in self.__dict__.items() if isinstance(v, list)}
 
 
@@ -39,6 +40,7 @@ class FilterEstimator:
         self.filter = LandingFilter(config)
 
     def feed(self, e: Event) -> None:
+        """One sensor event into the filter, as the node would hand it over."""
         if e.kind == 'imu':
             self.filter.add_imu(ImuSample(e.stamp, Attitude(*e.data[0]), e.data[1]))
         elif e.kind == 'velocity':
@@ -49,6 +51,7 @@ class FilterEstimator:
             self.filter.add_vision(e.stamp, e.data[0], e.data[1], e.data[2])
 
     def output(self, t: float):
+        """The filter's estimate at t (position, velocity, sigma), or None before it started."""
         est = self.filter.estimate(t)
         if est is None:
             return None

@@ -67,6 +67,7 @@ class OdometryFields:
 
     @property
     def yaw(self) -> float:
+        """The sample's yaw (rad)."""
         return quaternions.yaw(*self.orientation)
 
 

@@ -41,6 +41,7 @@ class Attitude:
 
     @classmethod
     def from_quaternion(cls, x: float, y: float, z: float, w: float) -> Attitude:
+        """The attitude of a quaternion (x, y, z, w)."""
         return cls(*roll_pitch_yaw(x, y, z, w))
 
 

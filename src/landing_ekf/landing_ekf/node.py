@@ -86,15 +86,19 @@ class LandingEkfNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def on_vision(self, msg: PoseWithCovarianceStamped) -> None:
+        """A vision fix (pose with covariance) into the filter."""
         self._guarded('vision', self.inputs.vision, msg)
 
     def on_imu(self, msg: Imu) -> None:
+        """An IMU sample into the filter."""
         self._guarded('imu', self.inputs.imu, msg)
 
     def on_velocity(self, msg: TwistStamped) -> None:
+        """A flow velocity into the filter."""
         self._guarded('velocity', self.inputs.velocity, msg)
 
     def on_sonar(self, msg: Range) -> None:
+        """A sonar reading into the filter."""
         self._guarded('sonar', self.inputs.sonar, msg)
 
     def _guarded(self, what: str, handle, msg) -> None:
@@ -109,6 +113,7 @@ class LandingEkfNode(Node):
                                     f'({self.counters["filter_faults"]} so far)')
 
     def on_reset(self, _request, response):
+        """landing_ekf/reset: start the filter over."""
         self.filter.reset()
         self.path.clear()
         response.success, response.message = True, 'filter reset: waiting for the next vision fix'
@@ -117,6 +122,7 @@ class LandingEkfNode(Node):
     # Output -------------------------------------------------------------------------------------------------------
 
     def publish(self) -> None:
+        """landing/odom, the TF and the path at the output rate."""
         now_time = self.get_clock().now()
         odom = self.inputs.odometry(now_time.nanoseconds * 1e-9, self.p['attitude_variance'],
                                     self.p['attitude_max_age'])
