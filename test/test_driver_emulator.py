@@ -20,6 +20,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from conftest import installed
 from landing_bringup.processes import free_ports
+from landing_common.testing import wait_until
 
 
 def _frames(channel, state, markers=True):
@@ -66,22 +67,11 @@ class Graph:
         return self.seen['state'][-1] if self.seen['state'] else None
 
     def wait(self, predicate, timeout=15.0):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return True
-            time.sleep(0.02)
-        return False
+        return wait_until(predicate, timeout)
 
     def publish(self, publisher, msg, until, timeout=10.0):
         """Publish msg every 0.1 s until the predicate holds (a reliable way across discovery)."""
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            publisher.publish(msg)
-            if until():
-                return True
-            time.sleep(0.1)
-        return False
+        return wait_until(until, timeout, 0.1, lambda: publisher.publish(msg))
 
     def close(self):
         if self.driver.poll() is None:
@@ -133,10 +123,10 @@ def test_takeoff_cmd_vel_signs_timeout_to_hover_and_land(graph):
     assert graph.publish(graph.cmd, forward_left_up_turn, lambda: graph.emulator.pcmd is not None)
     flag, roll, pitch, gaz, yaw = graph.emulator.pcmd
     assert (flag, roll, pitch, gaz, yaw) == pytest.approx((1, -0.25, -0.5, 0.2, -0.4), abs=1e-6)
-    time.sleep(0.5)
-    assert graph.emulator.model.state.yaw_rate < -0.1  # psi grows turning right: angular.z > 0 turns left
-    body = graph.emulator.model.body_velocity()
-    assert body[0] > 0.1 and body[1] < -0.02  # forward, and left (drone's vy is positive to the right)
+    # psi grows turning right: angular.z > 0 turns left
+    assert graph.wait(lambda: graph.emulator.model.state.yaw_rate < -0.1, 5.0)
+    body = graph.emulator.model.body_velocity
+    assert graph.wait(lambda: body()[0] > 0.1 and body()[1] < -0.02, 5.0)  # forward, and left (drone's vy: right)
     assert graph.wait(lambda: graph.emulator.pcmd is None, timeout=2.0)  # silence: hover (PCMD flag 0) in 0.5 s
     assert graph.wait(lambda: graph.seen['velocity'] and graph.seen['velocity'][-1].twist.linear.x > 0.05)
     assert graph.publish(graph.land, Empty(), lambda: graph.emulator.model.state.mode == 'landing')

@@ -191,12 +191,12 @@ class DroneEmulator:
             self.datagram(data)
 
     def datagram(self, data: bytes) -> None:
-        """One UDP datagram of AT commands, each applied in turn."""
-        self.stats['at_datagrams'] += 1
+        """One UDP datagram of AT commands, each applied in turn (then counted: a test can wait for it)."""
         session_ok = False
         for text in data.decode('ascii', errors='replace').split('\r'):
             if text:
                 session_ok = self._command(text, session_ok)
+        self.stats['at_datagrams'] += 1
 
     def _command(self, text: str, session_ok: bool) -> bool:
         """Apply one AT command; returns whether a CONFIG_IDS opened a session for the CONFIG after it."""

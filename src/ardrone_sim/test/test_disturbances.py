@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from ardrone_driver.at_commands import CommandSequencer
+from landing_common.testing import wait_until
 
 from ardrone_sim.disturbances import Disturbances, Dropout, Gust, Occlusion
 from ardrone_sim.emulator import DroneEmulator, EmulatorConfig
@@ -82,12 +83,12 @@ def test_the_flight_clock_starts_at_the_first_progressive_pcmd_and_drives_dropou
     client.sendto(b'\x01\x00\x00\x00', ('127.0.0.1', emulator.ports[1]))
     s = CommandSequencer()
     client.sendto(s.config('general:navdata_demo', 'FALSE', None).encode(), ('127.0.0.1', emulator.ports[0]))
-    time.sleep(0.5)
+    # a stream of navdata before any movement command: no flight clock, so none of the dropouts yet
+    assert wait_until(lambda: emulator.stats['at_datagrams'] >= 1 and emulator.stats['navdata_sent'] >= 30, 10.0)
     assert emulator.flight_time() is None and emulator.stats['navdata_dropped'] == 0
     client.sendto(s.pcmd(0.0, 0.0, 0.0, 0.0, hover=False).encode(), ('127.0.0.1', emulator.ports[0]))
-    time.sleep(0.05)
+    assert wait_until(lambda: emulator.flight_start is not None, 5.0)
     start = emulator.flight_start
-    assert start is not None
     arrivals = []
     end = time.monotonic() + 1.0
     while time.monotonic() < end:

@@ -11,6 +11,7 @@ from ardrone_driver.at_commands import CommandSequencer, session_ids
 from ardrone_driver.navdata import decode, encode
 
 from ardrone_driver.state_bits import StateBit
+from landing_common.testing import wait_until
 
 from ardrone_sim.emulator import DroneEmulator, EmulatorConfig
 from ardrone_sim.motion import MotionModel
@@ -27,8 +28,10 @@ def drone():
 
 
 def _send(emulator, client, *commands):
+    """The commands in one datagram, returning once the emulator has applied them."""
+    before = emulator.stats['at_datagrams']
     client.sendto(''.join(commands).encode(), ('127.0.0.1', emulator.ports[0]))
-    time.sleep(0.05)
+    assert wait_until(lambda: emulator.stats['at_datagrams'] > before, 5.0)
 
 
 def _navdata(emulator, client):
@@ -126,8 +129,9 @@ def test_command_watchdog_sets_com_watchdog_and_comwdg_clears_it(drone):
     emulator, client = drone
     s = CommandSequencer()
     _send(emulator, client, s.ref(False))
-    time.sleep(2.2)
-    assert emulator.state_bits & StateBit.COM_WATCHDOG
+    sent = time.monotonic()
+    assert wait_until(lambda: emulator.state_bits & StateBit.COM_WATCHDOG, 10.0)
+    assert time.monotonic() - sent > 1.9  # not before the drone's 2 s without a command
     _send(emulator, client, s.comwdg())
     assert not emulator.state_bits & StateBit.COM_WATCHDOG
 

@@ -112,9 +112,8 @@ def test_the_player_replays_in_order_with_clock_at_the_rate(tmp_path, peer, proc
     finally:
         _stop(child)
     assert child.returncode == 0, out
-    time.sleep(0.3)
     assert 'play: 150 messages' in out
-    assert len(got) >= 145  # best-effort reader on loopback
+    assert wait_until(lambda: len(got) >= 145, 5.0), len(got)  # best-effort reader on loopback; the last in flight
     sent = [s.sec * 10**9 + s.nanosec for _, s in got]
     assert sent == sorted(sent) and sent[0] >= T0 + 500_000_000
     span = got[-1][0] - got[0][0]

@@ -85,9 +85,7 @@ def test_live_flight_gives_odometry_close_to_the_truth(graph):
     peer.create_subscription(Odometry, 'landing/odom', odom.append, 50)
     peer.create_subscription(TFMessage, '/tf', tf.append, 100)
     peer.create_subscription(Path, 'landing/path', paths.append, 10)
-    end = time.monotonic() + 10
-    while pubs['vision'].get_subscription_count() == 0 and time.monotonic() < end:
-        time.sleep(0.05)
+    assert wait_until(lambda: pubs['vision'].get_subscription_count() > 0, 10.0)
     trajectory = cruise_flight(speed=0.5)
     config = SensorConfig(imu_rate=100.0, flow_rate=100.0, dropouts=[(3.0, 4.5)], stamp_lag=0.06)  # as the driver
     events = sensor_events(trajectory, 6.0, config, seed=5)
@@ -100,8 +98,7 @@ def test_live_flight_gives_odometry_close_to_the_truth(graph):
         pubs[event.kind].publish(_message(event, t0))
         if event.arrival < 0.05:
             assert not odom  # nothing before the first vision fix
-    time.sleep(0.3)
-    assert len(odom) > 100  # 50 Hz over about 5.5 s (fewer when the machine is loaded)
+    assert wait_until(lambda: len(odom) > 100, 5.0)  # 50 Hz over about 5.5 s (fewer when the machine is loaded)
     stamps = np.array([Time.from_msg(m.header.stamp).nanoseconds * 1e-9 for m in odom]) - t0
     assert np.all(np.diff(stamps) > 0) and all(m.header.frame_id == 'landing_pad' and m.child_frame_id == 'base_link'
                                                for m in odom)
@@ -119,9 +116,7 @@ def test_live_flight_gives_odometry_close_to_the_truth(graph):
     reset = peer.create_client(Trigger, 'landing_ekf/reset')
     assert reset.wait_for_service(timeout_sec=5)
     future = reset.call_async(Trigger.Request())
-    end = time.monotonic() + 5
-    while not future.done() and time.monotonic() < end:
-        time.sleep(0.02)
+    assert wait_until(future.done, 5.0)
     count = len(odom)
     time.sleep(0.3)
     assert future.result().success and len(odom) <= count + 1  # no odometry until vision comes back
@@ -156,9 +151,7 @@ def _check_tf_and_path(odom, tf, paths):
 def test_bad_messages_are_rejected_counted_and_survived(graph):
     node, peer = graph
     pubs = _publishers(peer)
-    end = time.monotonic() + 10
-    while pubs['vision'].get_subscription_count() == 0 and time.monotonic() < end:
-        time.sleep(0.05)
+    assert wait_until(lambda: pubs['vision'].get_subscription_count() > 0, 10.0)
     now = node.get_clock().now().nanoseconds * 1e-9
 
     def pose(stamp=now, x=0.0, cov=np.eye(6) * 1e-4):
@@ -180,10 +173,8 @@ def test_bad_messages_are_rejected_counted_and_survived(graph):
     for kind, msg in bad:
         pubs[kind].publish(msg)
         time.sleep(0.05)
-    end = time.monotonic() + 5
-    while sum(n for k, n in node.counters.items() if 'rejected' in k or 'outside' in k) < 6 and \
-            time.monotonic() < end:
-        time.sleep(0.05)
+    assert wait_until(lambda: sum(n for k, n in node.counters.items() if 'rejected' in k or 'outside' in k) >= 6,
+                      5.0), node.counters
     reasons = ' '.join(node.counters)
     for text in ('NaN or inf in the pose', 'not symmetric', 'not positive definite', 'in the future',
                  'outside the sensor', 'velocity: NaN or inf'):
