@@ -14,7 +14,6 @@ died, 130 interrupted.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import signal
@@ -27,20 +26,14 @@ from pathlib import Path
 
 import rclpy
 from ament_index_python.packages import get_package_share_directory
-from geometry_msgs.msg import PoseStamped, Twist
-from landing_bag.evaluation import odometry_row
-from landing_bag.series import Command, Event, Fix, PhaseChange, typed
-from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import Log
 from landing_common.signals import stop_on_signals
-from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
-from rclpy.time import Time
-from std_msgs.msg import Empty, String
+from std_msgs.msg import Empty
 from std_srvs.srv import Trigger
 
 from . import domains, replay
-from .plots import write_plots
+from .monitor import Monitor
+from .run_report import report
 from .processes import ProcessGroup, executable, free_ports, graph_environment, join_graph
 
 
@@ -115,102 +108,6 @@ def parse_args(argv):
     return args
 
 
-EVENT_PREFIXES = ('phase ', 'dropout')  # the controller's log lines a report keeps (landing_controller.node)
-
-
-class Monitor:
-    """This process's node: records phases, estimates, vision, truth and commands; calls landing/start."""
-
-    def __init__(self, real_time_factor: float | None = None):
-        # On the simulator's clock when it has one: the report's times are then simulated seconds.
-        self.rate = real_time_factor or 1.0
-        overrides = [Parameter('use_sim_time', Parameter.Type.BOOL, real_time_factor is not None)]
-        self.node = rclpy.create_node('landing_orchestrator', parameter_overrides=overrides)
-        self._sim_time = real_time_factor is not None
-        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': []}
-        self.state = None
-        n = self.node
-        # Messages without a header are put at the time their publisher sent them (DDS's source timestamp), not
-        # at their arrival: this process may fall a second behind on a busy machine, and a late land command once
-        # read as ground contact before it.
-        n.create_subscription(String, 'landing/phase', lambda m, info: self._phase(m.data, self._sent_at(info)), 10)
-        n.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'state', m.data), 10)
-        n.create_subscription(Log, '/rosout', self._log, 100)
-        n.create_subscription(Odometry, 'landing/odom', lambda m: self._odometry('odom', m), 10)
-        n.create_subscription(Odometry, 'sim/ground_truth', lambda m: self._odometry('truth', m), 10)
-        n.create_subscription(PoseStamped, 'aruco_pose/pose', self._vision, 10)
-        n.create_subscription(Empty, 'ardrone/land', lambda _, info: self.series['land'].append(self._sent_at(info)),
-                              10)
-        n.create_subscription(Twist, 'cmd_vel', lambda m, info: self.series['cmd'].append(
-            Command(self._sent_at(info), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
-        self.start_client = n.create_client(Trigger, 'landing/start')
-        self.land_pub = n.create_publisher(Empty, 'ardrone/land', 10)
-        self.t0 = None if self._sim_time else time.monotonic()
-
-    def now(self) -> float:
-        """Seconds since this monitor started: of the run's clock (from its first /clock on), else monotonic."""
-        if not self._sim_time:
-            return time.monotonic() - self.t0
-        t = self.node.get_clock().now().nanoseconds * 1e-9
-        if self.t0 is None and t > 0.0:
-            self.t0 = t
-        return 0.0 if self.t0 is None else t - self.t0
-
-    def _phase(self, phase: str, t: float) -> None:
-        if not self.series['phase'] or self.series['phase'][-1].phase != phase:
-            self.series['phase'].append(PhaseChange(t, phase))
-
-    def _log(self, msg: Log) -> None:
-        """The controller's phase changes and dropouts, with their reasons, from its log."""
-        if msg.name == 'landing_controller' and msg.msg.startswith(EVENT_PREFIXES):
-            t = self.now() - (self.node.get_clock().now() - Time.from_msg(msg.stamp)).nanoseconds * 1e-9
-            self.series['events'].append(Event(t, msg.msg))
-
-    def _vision(self, msg: PoseStamped) -> None:
-        """Recorded at the image's capture time, not its (75-200 ms later) arrival."""
-        t = self._at_stamp(msg.header)
-        if t is not None:
-            p = msg.pose.position
-            self.series['vision'].append(Fix(t, p.x, p.y, p.z))
-
-    def _odometry(self, key: str, msg: Odometry) -> None:
-        """Position, then yaw, body velocity (x, y) and the position sigma (x), for the report; at the message's
-        stamp (as evaluate has it), not its arrival, which a busy machine delays."""
-        t = self._at_stamp(msg.header)
-        if t is not None:
-            self.series[key].append(odometry_row(t, msg))
-
-    def _at_stamp(self, header) -> float | None:
-        """A message's stamp on this monitor's time axis (now, less how old the message is); None before this
-        monitor has heard the run's clock."""
-        now = self.now()
-        if self._sim_time and self.t0 is None:
-            return None
-        return now - (self.node.get_clock().now() - Time.from_msg(header.stamp)).nanoseconds * 1e-9
-
-    def _sent_at(self, info: dict) -> float:
-        """When a message was published (its DDS source timestamp, this machine's clock), on this monitor's axis."""
-        return self.now() - (time.time_ns() - info['source_timestamp']) * 1e-9 * self.rate
-
-    def wait_for_truth(self, after: float, seconds: float = 3.0) -> None:
-        """Spin until the simulator's truth is in up to `after` (so the landing error is where the drone was then,
-        not where a late message last put it), at most `seconds`; at once without a simulator."""
-        end = time.monotonic() + seconds
-        while self.series['truth'] and self.series['truth'][-1].t < after and time.monotonic() < end:
-            self.spin(0.05)
-
-    @property
-    def phase(self):
-        """The controller's phase last heard, or None."""
-        return self.series['phase'][-1].phase if self.series['phase'] else None
-
-    def spin(self, seconds: float) -> None:
-        """Handle messages for seconds."""
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            rclpy.spin_once(self.node, timeout_sec=max(0.0, end - time.monotonic()))
-
-
 def main(argv=None, stop: threading.Event | None = None) -> int:
     """land: Ctrl-C or SIGTERM (stop, taken by the entry point before the imports) end any mode with 130."""
     stop = stop or stop_on_signals()
@@ -251,7 +148,7 @@ def main(argv=None, stop: threading.Event | None = None) -> int:
                 monitor.land_pub.publish(Empty())
                 monitor.spin(0.1)
         children.stop()
-    summary = _report(monitor.series, outcome, code, args, run_dir)
+    summary = report(monitor.series, outcome, code, args, run_dir)
     _print_outcome(outcome, summary, run_dir)
     rclpy.try_shutdown()
     return code
@@ -289,7 +186,7 @@ def _lockstep(args, run_dir: Path, stop: threading.Event) -> int:
         traceback.print_exc()
         result = run.result(f'a core failed at {run.t:.2f} s: {type(exc).__name__}: {exc}', 3)
     wall = time.perf_counter() - started
-    summary = _report(result.series, result.outcome, result.code, args, run_dir,
+    summary = report(result.series, result.outcome, result.code, args, run_dir,
                       {'counters': result.counters, 'simulated_s': round(run.t, 3), 'wall_s': round(wall, 3)})
     _print_outcome(result.outcome, summary, run_dir)
     print(f'{run.t:.1f} s of simulated time in {wall:.1f} s ({run.t / wall:.1f}x real time)')
@@ -430,58 +327,6 @@ def _died(children: ProcessGroup) -> str:
     lines = [f'{label} exited with code {code}: {children.log_tail(label, 3)}' for label, code in
              children.dead().items()]
     return 'a node died: ' + '; '.join(lines)
-
-
-UNSAFE_RADIUS = 0.25  # m: touching down farther than this from the pad centre misses a pad of the paper's size
-GROUND = 0.06         # m: base_link this low is the skids on the ground
-
-
-def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -> list[str]:
-    """What the ground truth shows went dangerously: ground contact before the land command, touching down off the
-    pad, leaving the geofence, an emergency."""
-    s = typed(s)
-    truth = s['truth']
-    events = []
-    if not truth:
-        return events
-    # The first land command; a series without them (an older report, a bag) counts from the touchdown phase.
-    ended = next((c.t for c in s['phase'] if c.phase in ('landed', 'aborted')), math.inf)
-    land_at = min([ended, *s['land']]) if s.get('land') else next(
-        (c.t for c in s['phase'] if c.phase in ('touchdown', 'landed', 'aborted')), math.inf)
-    airborne = next((r.t for r in truth if r.z > 0.2), None)
-    if airborne is not None and any(airborne < r.t < land_at and r.z < GROUND for r in truth):
-        events.append('touched the ground before the land command')
-    if landing_error is not None and landing_error > UNSAFE_RADIUS:
-        events.append(f'touched down {landing_error:.2f} m from the pad centre')
-    farthest = max(math.hypot(r.x, r.y) for r in truth)
-    if farthest > geofence:
-        events.append(f'flew {farthest:.1f} m from the pad')
-    if any(r.emergency for r in truth):
-        events.append('the drone went into emergency')
-    return events
-
-
-def _report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | None = None) -> dict:
-    """report.json (the summary, the series, the arguments, and extra) and the plots; returns the summary."""
-    phases = s['phase']
-    start = next((t for t, p in phases if p not in ('idle',)), None)
-    end = next((t for t, p in phases if p == 'landed'), None)
-    error = touchdown = None
-    if code == 0 and s['truth'] and end is not None:  # where the drone was when the controller declared it landed
-        at = min(s['truth'], key=lambda r: abs(r.t - end))
-        error, touchdown = math.hypot(at.x, at.y), [round(at.x, 4), round(at.y, 4)]
-    summary = {'outcome': outcome, 'exit_code': code,
-               'landing_error_m': None if error is None else round(error, 4), 'touchdown_m': touchdown,
-               'unsafe': unsafe_events(s, error),
-               'time_s': None if start is None or end is None else round(end - start, 2),
-               'phases': [(round(t, 2), p) for t, p in phases],
-               'events': [(round(t, 2), e) for t, e in s.get('events', [])]}
-    run_dir.mkdir(parents=True, exist_ok=True)
-    report = {'summary': summary, 'series': s, 'arguments': vars(args), **(extra or {})}
-    (run_dir / 'report.json').write_text(json.dumps(report, default=str))
-    if not args.no_plots:
-        write_plots(s, run_dir)
-    return summary
 
 
 if __name__ == '__main__':

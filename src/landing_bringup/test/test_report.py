@@ -3,7 +3,7 @@ import math
 
 from landing_bag.series import Odometry
 
-from landing_bringup.land import unsafe_events
+from landing_bringup.run_report import unsafe_events
 
 
 def _truth(points):

@@ -1,0 +1,62 @@
+"""A run's report: report.json (the summary, the series, the arguments) and the plots, and what the ground truth
+shows went dangerously."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from landing_bag.series import typed
+
+from .plots import write_plots
+
+UNSAFE_RADIUS = 0.25  # m: touching down farther than this from the pad centre misses a pad of the paper's size
+GROUND = 0.06         # m: base_link this low is the skids on the ground
+
+
+def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -> list[str]:
+    """What the ground truth shows went dangerously: ground contact before the land command, touching down off the
+    pad, leaving the geofence, an emergency."""
+    s = typed(s)
+    truth = s['truth']
+    events = []
+    if not truth:
+        return events
+    # The first land command; a series without them (an older report, a bag) counts from the touchdown phase.
+    ended = next((c.t for c in s['phase'] if c.phase in ('landed', 'aborted')), math.inf)
+    land_at = min([ended, *s['land']]) if s.get('land') else next(
+        (c.t for c in s['phase'] if c.phase in ('touchdown', 'landed', 'aborted')), math.inf)
+    airborne = next((r.t for r in truth if r.z > 0.2), None)
+    if airborne is not None and any(airborne < r.t < land_at and r.z < GROUND for r in truth):
+        events.append('touched the ground before the land command')
+    if landing_error is not None and landing_error > UNSAFE_RADIUS:
+        events.append(f'touched down {landing_error:.2f} m from the pad centre')
+    farthest = max(math.hypot(r.x, r.y) for r in truth)
+    if farthest > geofence:
+        events.append(f'flew {farthest:.1f} m from the pad')
+    if any(r.emergency for r in truth):
+        events.append('the drone went into emergency')
+    return events
+
+
+def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | None = None) -> dict:
+    """report.json (the summary, the series, the arguments, and extra) and the plots; returns the summary."""
+    phases = s['phase']
+    start = next((t for t, p in phases if p not in ('idle',)), None)
+    end = next((t for t, p in phases if p == 'landed'), None)
+    error = touchdown = None
+    if code == 0 and s['truth'] and end is not None:  # where the drone was when the controller declared it landed
+        at = min(s['truth'], key=lambda r: abs(r.t - end))
+        error, touchdown = math.hypot(at.x, at.y), [round(at.x, 4), round(at.y, 4)]
+    summary = {'outcome': outcome, 'exit_code': code,
+               'landing_error_m': None if error is None else round(error, 4), 'touchdown_m': touchdown,
+               'unsafe': unsafe_events(s, error),
+               'time_s': None if start is None or end is None else round(end - start, 2),
+               'phases': [(round(t, 2), p) for t, p in phases],
+               'events': [(round(t, 2), e) for t, e in s.get('events', [])]}
+    run_dir.mkdir(parents=True, exist_ok=True)
+    content = {'summary': summary, 'series': s, 'arguments': vars(args), **(extra or {})}
+    (run_dir / 'report.json').write_text(json.dumps(content, default=str))
+    if not args.no_plots:
+        write_plots(s, run_dir)
+    return summary
