@@ -1,4 +1,6 @@
-"""The drone's side of the AR.Drone 2.0 wire protocol, on real sockets, for the driver to talk to without a drone.
+"""The drone's side of the AR.Drone 2.0 wire protocol, on real sockets, for the driver to talk to without a drone:
+this module has the sockets, threads, clock and physics; each channel's logic has its own (at_server.py,
+navdata_source.py, video_source.py), as the driver's has (at_commands.py, navdata.py, video.py).
 
 - AT commands on UDP (at_port): the sequence rule (a command whose number is not above the last is ignored; 1
   restarts), REF (take off, land, emergency toggle), PCMD into the motion model, FTRIM, COMWDG, CONFIG with the ACK
@@ -20,44 +22,22 @@
 """
 from __future__ import annotations
 
-import copy
-import math
 import socket
-import struct
 import threading
 import time
 from collections import Counter, deque
 from dataclasses import dataclass, field
 from typing import Callable
 
-import av
 import numpy as np
-from ardrone_driver.at_commands import REF_EMERGENCY, REF_TAKEOFF
-from ardrone_driver.navdata import encode
 from ardrone_driver.state_bits import StateBit
-from ardrone_driver.video import pack_frame
 
+from .at_server import AtServer
 from .disturbances import Disturbances
-from .motion import BASE_LINK_HEIGHT, Dynamics, Limits, MotionModel
+from .motion import Dynamics, Limits, MotionModel
+from .navdata_source import NavdataSource
 from .room import Air, Banded, FlowError, Gusts
-
-CTRL_STATES = {'landed': 2, 'flying': 3, 'hovering': 4, 'taking_off': 6, 'landing': 8, 'emergency': 0}
-SESSION_KEYS = ('video:', 'general:navdata_options', 'control:', 'custom:')
-
-
-def _int_float(text: str) -> float:
-    return struct.unpack('<f', struct.pack('<i', int(text)))[0]
-
-
-@dataclass(frozen=True)
-class Shot:
-    """A frame as captured: when, on which camera, the drone's state then, whether the markers are in view, and the
-    drone's settings then (the scene reads the video codec from them)."""
-    captured: float
-    channel: int
-    state: object
-    markers: bool
-    settings: dict
+from .video_source import VideoSource
 
 
 @dataclass
@@ -93,7 +73,7 @@ class EmulatorConfig:
     real_time_factor: float = 1.0       # simulated seconds per wall second
 
 
-class DroneEmulator:
+class DroneEmulator(AtServer, NavdataSource, VideoSource):
     """Runs the AT, navdata, physics and video threads; frame_source(channel, state, markers) -> RGB image or None,
     where state is a copy of the motion model's DroneState at capture time and markers is False while occluded."""
 
@@ -180,7 +160,7 @@ class DroneEmulator:
             for s in (self._at, self._nav, self._video):
                 s.close()
 
-    # AT commands --------------------------------------------------------------------------------------------------
+    # AT commands in (applied by at_server.py) ---------------------------------------------------------------------
 
     def _at_loop(self) -> None:
         while not self._stop.is_set():
@@ -190,84 +170,7 @@ class DroneEmulator:
                 continue
             self.datagram(data)
 
-    def datagram(self, data: bytes) -> None:
-        """One UDP datagram of AT commands, each applied in turn (then counted: a test can wait for it)."""
-        session_ok = False
-        for text in data.decode('ascii', errors='replace').split('\r'):
-            if text:
-                session_ok = self._command(text, session_ok)
-        self.stats['at_datagrams'] += 1
-
-    def _command(self, text: str, session_ok: bool) -> bool:
-        """Apply one AT command; returns whether a CONFIG_IDS opened a session for the CONFIG after it."""
-        if not text.startswith('AT*') or '=' not in text:
-            self.stats['at_malformed'] += 1
-            return session_ok
-        name, _, rest = text[3:].partition('=')
-        args = rest.split(',')
-        try:
-            seq = int(args[0])
-        except ValueError:
-            self.stats['at_malformed'] += 1
-            return session_ok
-        with self.lock:
-            if seq == 1:
-                self.last_sequence = 0
-            if seq <= self.last_sequence:
-                self.stats['at_out_of_sequence'] += 1
-                return session_ok
-            self.last_sequence = seq
-            self.last_command_time = self.clock()
-            self.received.append(text)
-            self.stats['at_' + name] += 1
-            return self._apply(name, args[1:], session_ok)
-
-    def _apply(self, name: str, args: list[str], session_ok: bool) -> bool:
-        if name == 'REF':
-            bits = int(args[0])
-            self.takeoff_bit = bool(bits & REF_TAKEOFF)
-            if bits & REF_EMERGENCY and not self._emergency_edge:
-                if self.model.state.mode == 'emergency':
-                    self.model.reset_emergency()
-                else:
-                    self.model.emergency()
-            self._emergency_edge = bool(bits & REF_EMERGENCY)
-        elif name in ('PCMD', 'PCMD_MAG'):
-            flag = int(args[0])
-            self.pcmd = (flag, *(_int_float(a) for a in args[1:5])) if flag & 1 else None
-            if self.pcmd and self.flight_start is None:
-                self.flight_start = self.clock()
-        elif name == 'COMWDG':
-            self.state_bits &= ~StateBit.COM_WATCHDOG
-        elif name == 'CTRL' and args and args[0] == '5':
-            self.state_bits &= ~StateBit.COMMAND_ACK
-        elif name == 'CONFIG_IDS':
-            return all(a.strip('"') for a in args[:3]) and args[0].strip('"') != '00000000'
-        elif name == 'CONFIG' and len(args) >= 2:
-            key, value = args[0].strip('"'), ','.join(args[1:]).strip('"')
-            if key.startswith(SESSION_KEYS) and not session_ok:
-                self.stats['config_without_session'] += 1
-            else:
-                self._configure(key, value)
-            self.state_bits |= StateBit.COMMAND_ACK
-        return False
-
-    def _configure(self, key: str, value: str) -> None:
-        self.settings[key] = value
-        if key == 'general:navdata_demo':
-            self.configured = True
-            self.state_bits &= ~StateBit.NAVDATA_BOOTSTRAP
-        limits = self.model.limits
-        if key == 'control:euler_angle_max':
-            limits.euler_angle_max = float(value)
-        elif key == 'control:control_vz_max':
-            limits.control_vz_max = float(value) / 1000.0
-        elif key == 'control:control_yaw':
-            limits.control_yaw = float(value)
-        elif key == 'control:altitude_max':
-            limits.altitude_max = float(value) / 1000.0
-
-    # Physics and navdata ------------------------------------------------------------------------------------------
+    # Physics, and navdata out (made by navdata_source.py) -----------------------------------------------------------
 
     def flight_time(self) -> float | None:
         """Seconds since the first progressive PCMD (the disturbances' clock), None before it."""
@@ -325,66 +228,7 @@ class DroneEmulator:
             except OSError:
                 self.stats['navdata_send_errors'] += 1
 
-    def full_navdata(self) -> bool:
-        """Whether navdata goes out full (200 Hz) rather than demo (15 Hz)."""
-        return self.configured and self.settings.get('general:navdata_demo') == 'FALSE'
-
-    def navdata_packet(self) -> bytes | None:
-        """The next navdata datagram, or None (counted) when a dropout or the link's loss takes it."""
-        packet = self.packet(self.full_navdata())
-        if self.config.disturbances.navdata_lost(self.flight_time()) or (
-                self.config.navdata_loss > 0.0 and self._noise.random() < self.config.navdata_loss):
-            self.stats['navdata_dropped'] += 1
-            return None
-        return packet
-
-    def packet(self, full: bool) -> bytes:
-        """The next navdata datagram: bootstrap until configured, else demo or full options."""
-        with self.lock:
-            self.sequence += 1
-            s = self.model.state
-            state = self.state_bits | (StateBit.FLY if s.mode in ('flying', 'hovering', 'taking_off', 'landing') else 0)
-            state |= StateBit.EMERGENCY if s.mode == 'emergency' else 0
-            if not self.configured:
-                return encode(state | StateBit.NAVDATA_BOOTSTRAP, self.sequence, 0, {})
-            state |= 0 if full else StateBit.NAVDATA_DEMO
-            c, noise = self.config, self._noise
-            v = self.model.body_velocity()
-            if s.mode != 'landed':
-                error = self.model.flow_error  # body forward, left
-                v = v + noise.normal(0, c.flow_sigma, 3) + (error[0], -error[1], 0.0)
-            v = v * 1000.0
-            # Drone signs: theta is minus the REP-103 pitch, phi the roll.
-            biased = (s.theta - c.attitude_bias[1], s.phi + c.attitude_bias[0], s.psi)
-            att = [a + noise.normal(0, c.attitude_sigma) if c.attitude_sigma else a for a in biased]
-            demo = {'ctrl_state': CTRL_STATES[s.mode] << 16, 'vbat_flying_percentage': int(100 * self.config.battery),
-                    'theta': math.degrees(att[0]) * 1000, 'phi': math.degrees(att[1]) * 1000,
-                    'psi': math.degrees(att[2]) * 1000, 'altitude': int(s.position[2] * 1000), 'vx': v[0], 'vy': v[1],
-                    'vz': v[2]}
-            options = {'demo': demo}
-            if full:
-                options.update(self._full_options(s))
-            return encode(state, self.sequence, 1, options)
-
-    def _full_options(self, s) -> dict:
-        now = self.clock()
-        force = self.model.specific_force() + self._noise.normal(0, self.config.accel_sigma, 3)
-        accs = list(force * 1000.0 / 9.80665)  # mg, the drone's body axes
-        sonar = max(0.0, s.position[2] + BASE_LINK_HEIGHT + self._noise.normal(0, self.config.sonar_sigma))
-        if self.config.sonar_dropout > 0.0 and self._noise.random() < self.config.sonar_dropout:
-            sonar = 0.0  # no echo
-        seconds = int(now) & 0x7FF
-        return {
-            'time': {'time': seconds << 21 | int((now % 1) * 1e6) & 0x1FFFFF},
-            'raw_measures': {'vbat_raw': int(11000 + 1600 * self.config.battery)},
-            'phys_measures': {'phys_accs': accs, 'phys_gyros': [0.0, 0.0, -math.degrees(s.yaw_rate)]},
-            'altitude': {'altitude_vision': int(s.position[2] * 1000), 'altitude_raw': int(sonar * 1000),
-                         'altitude_vz': -s.velocity[2] * 1000},
-            'pressure_raw': {'pression_meas': 101325},
-            'wifi': {'link_quality': 1},
-        }
-
-    # Video --------------------------------------------------------------------------------------------------------
+    # Video out (shot and encoded by video_source.py) --------------------------------------------------------------
 
     def _video_loop(self) -> None:
         while not self._stop.is_set():
@@ -419,69 +263,3 @@ class DroneEmulator:
                     return
             self._stop.wait(0.002)
 
-    def capture(self, period: float) -> tuple[float, list[bytes]]:
-        """One frame period: (the latency this frame will have, its PaVE frames: none when it is lost or not
-        rendered), captured now on the camera video:video_channel picks, stamped with clock()."""
-        latency, shot = self.shoot(period)
-        return latency, [] if shot is None else self.develop(shot)
-
-    def shoot(self, period: float) -> tuple[float, Shot | None]:
-        """The capture half of capture(): the latency, and what the frame is to show (None: lost)."""
-        latency = self.latency.step(period)
-        if self.config.frame_loss > 0.0 and self._video_rng.random() < self.config.frame_loss:
-            self.stats['video_frames_lost'] += 1
-            return latency, None
-        channel = int(self.settings.get('video:video_channel', '0'))
-        with self.lock:
-            state = copy.deepcopy(self.model.state)
-        distance = float(np.hypot(*state.position[:2]))
-        markers = not self.config.disturbances.occluded(channel, self.flight_time(), distance)
-        return latency, Shot(self.clock(), channel, state, markers, dict(self.settings))
-
-    def develop(self, shot: Shot) -> list[bytes]:
-        """The rendering half: the shot's image, H.264-encoded, as PaVE frames. Shots must be developed in the order
-        they were taken (the encoder and the scene's noise run on), on any one thread."""
-        self.shot_settings = shot.settings
-        try:
-            image = self.frame_source(shot.channel, shot.state, shot.markers)
-        except Exception as exc:  # noqa: BLE001 - a pluggable source: one bad frame must not end the stream
-            self.stats['video_frame_errors'] += 1
-            self.last_frame_error = f'{type(exc).__name__}: {exc}'
-            return []
-        if image is None:
-            return []
-        height, width = image.shape[:2]
-        if self._encoder_of is None or self._encoder_of[:2] != (shot.channel, width):
-            self._encoder_of = (shot.channel, width, self._encoder(width, height))
-        frames = []
-        for packet in self._encoder_of[2].encode(av.VideoFrame.from_ndarray(image, format='rgb24')):
-            self._frame_number += 1
-            frames.append(pack_frame(bytes(packet), self._frame_number, int(shot.captured * 1000),
-                                     packet.is_keyframe, width, height, stream_id=shot.channel))
-        return frames
-
-    def _replay_video(self, conn: socket.socket) -> None:
-        period, k = 1.0 / self.config.video_fps, 0
-        while not self._stop.is_set():
-            try:
-                conn.sendall(self.replay[k % len(self.replay)])
-                self.stats['video_frames_sent'] += 1
-            except OSError:
-                return
-            k += 1
-            self._sleep(period)
-
-    def _encoder(self, width: int, height: int):
-        return h264_encoder(width, height, self.config.video_fps, self.config.video_bitrate)
-
-
-def h264_encoder(width: int, height: int, fps: float, bitrate: int = 0):
-    """libx264 as the emulated drone streams: no B-frames, an IDR every second, at bitrate kbit/s (0: libx264's
-    default quality)."""
-    codec = av.CodecContext.create('libx264', 'w')
-    codec.width, codec.height, codec.pix_fmt = width, height, 'yuv420p'
-    codec.framerate = int(round(fps))
-    codec.options = {'preset': 'ultrafast', 'tune': 'zerolatency', 'g': str(int(fps)), 'bframes': '0'}
-    if bitrate > 0:
-        codec.bit_rate = 1000 * bitrate
-    return codec

@@ -112,6 +112,7 @@ def test_sequence_rule_ref_transitions_and_emergency(drone):
     assert emulator.last_sequence == 1
     _send(emulator, client, 'AT*REF=2,290717952\r')  # emergency bit edge
     assert emulator.model.state.mode == 'emergency'
+    assert wait_until(lambda: emulator.model.state.position[2] <= 0.0, 5.0)  # the motors cut: down it falls
     _send(emulator, client, 'AT*REF=3,290717696\r', 'AT*REF=4,290717952\r')  # a second edge leaves it (on ground)
     assert emulator.model.state.mode == 'landed'
 

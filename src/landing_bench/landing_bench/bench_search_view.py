@@ -17,7 +17,7 @@ from types import SimpleNamespace
 import av
 import numpy as np
 from ament_index_python.packages import get_package_share_directory
-from ardrone_sim.emulator import h264_encoder
+from ardrone_sim.video_source import h264_encoder
 from ardrone_sim.scenario import ScenarioError, load_scenario
 from ardrone_sim.scene import CameraScene, load_camera, load_pad
 from aruco_pose.detector import MarkerDetector

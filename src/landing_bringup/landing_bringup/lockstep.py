@@ -30,7 +30,8 @@ from ardrone_driver.parameters import initial_configs
 from ardrone_driver.parameters import parameter_specs as driver_specs
 from ardrone_driver.video import CaptureClock, PaveFramer, VideoDecoder
 from ardrone_sim.build import emulator_from_scenario, scenario_pad, truth_message
-from ardrone_sim.emulator import DroneEmulator, Shot
+from ardrone_sim.emulator import DroneEmulator
+from ardrone_sim.video_source import Shot
 from ardrone_sim.scenario import load_scenario
 from builtin_interfaces.msg import Time
 from landing_bag.evaluation import odometry_row
