@@ -15,11 +15,10 @@ import time
 
 from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import Twist, TwistStamped
-from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
-from rclpy.qos import LivelinessPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import LivelinessPolicy, qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, Imu, Range
 from std_msgs.msg import Empty, String
@@ -27,6 +26,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
+from landing_common.qos import COMMANDER_QOS
 
 from . import conversions
 from .at_commands import session_ids
@@ -40,11 +40,6 @@ from .parameters import initial_configs, parameter_specs
 from .navdata import Navdata
 from .video import CaptureClock, DecodedFrame
 
-# The commander's QoS (landing_controller/node.py offers the same): liveliness asserted by each message, within a
-# second. A publisher that offers less (every default one) is incompatible with it.
-COMMANDER_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                           liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
-                           liveliness_lease_duration=Duration(seconds=1.0))
 
 
 class ParameterError(ValueError):

@@ -8,26 +8,21 @@ import math
 import numpy as np
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
-from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
-from rclpy.qos import LivelinessPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import BatteryState, Imu, Range
 from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
 from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
+from landing_common.qos import COMMANDER_QOS
 
 from .readings import altitude_of, estimate_from_odometry, flow_of, heading_of
 from .parameters import controller_config, parameter_specs
 from .phases import Action, ControllerConfig, Estimate, LandingController
 
-# The commander's QoS, the one ardrone_driver's commander_only obeys (ardrone_driver/node.py has the same): each
-# command asserts the liveliness, which the control rate renews many times within the lease.
-COMMANDER_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                           liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
-                           liveliness_lease_duration=Duration(seconds=1.0))
 
 
 class LandingControllerNode(Node):
