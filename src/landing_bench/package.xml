@@ -16,6 +16,7 @@
   <exec_depend>landing_ekf</exec_depend>
   <exec_depend>landing_bringup</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-filterpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>
