@@ -623,7 +623,7 @@ class LandingController:
             return HOVER
         if self._relocate_from is None:
             self._relocate_from = est.position[:2].copy()
-        stage, camera, height = self._relocate_stage(t - self.since)
+        stage, camera, height, turning_from = self._relocate_stage(t - self.since)
         self._use_camera(camera)
         c = self.c
         if stage == 'look':  # where the drone is, facing where the pad should be
@@ -634,40 +634,27 @@ class LandingController:
         # round from up there, reaches 11 degrees behind the camera and 17 ahead), then the front turns (pads
         # 1.2-4 m away, each height its own band).
         rate = c.search_wide_yaw_rate if camera == 'bottom' else c.search_yaw_rate
-        into = t - self.since - self._relocate_started(stage)
+        into = t - self.since - turning_from
         return self._fly(est, np.array([0.0, 0.0, height]), None, yaw_rate=self._stepped(into, rate))
 
-    def _relocate_stage(self, elapsed: float) -> tuple[str, str, float]:
-        """(stage, camera, height) of the relocation at `elapsed` s: a look with the front camera from where the
-        drone is (when the pad should be 1.2 m or more away), the wide look over the estimate, then front turns
-        over it at the far, middle and low search heights, over and over. A pad within 2.5 m of the estimate is
-        under the wide look or in the band of one of the turns."""
+    def _relocate_stage(self, elapsed: float) -> tuple[str, str, float, float]:
+        """(stage, camera, height, when its stepped turn begins) of the relocation at `elapsed` s: a look with the
+        front camera from where the drone is (when the pad should be 1.2 m or more away), the wide look over the
+        estimate (given the flight there besides relocate_look_time, turning from its start: the footprint grows on
+        the way up), then front turns over it at the far, middle and low search heights, over and over. A pad
+        within 2.5 m of the estimate is under the wide look or in the band of one of the turns."""
         c = self.c
         look = self._front_look_height()
-        starts = self._relocate_starts(look is not None)
-        if elapsed < starts['wide']:
-            return 'look', 'front', look
-        if elapsed < starts['turns']:
-            return 'wide', 'bottom', c.search_wide_altitude
-        k = int((elapsed - starts['turns']) // (c.search_climb_time + self._turn_time(c.search_yaw_rate)))
-        return f'turn {k}', 'front', (c.search_far_altitude, c.search_mid_altitude, c.search_low_altitude)[k % 3]
-
-    def _relocate_starts(self, looks: bool) -> dict[str, float]:
-        """When the relocation's wide look and front turns begin (s into it): the wide look is given the flight
-        from where the relocation began to over the estimate besides relocate_look_time."""
-        c = self.c
-        wide = c.relocate_front_look_time if looks else 0.0
-        flight = float(np.linalg.norm(self._relocate_from)) / c.approach_speed
-        return {'wide': wide, 'turns': wide + flight + c.relocate_look_time}
-
-    def _relocate_started(self, stage: str) -> float:
-        """Seconds into the relocation at which `stage` ('wide' or 'turn K') began, for its stepped turn."""
-        c = self.c
-        starts = self._relocate_starts(self._front_look_height() is not None)
-        if stage == 'wide':  # turning from the start: the footprint grows on the way up
-            return starts['wide']
-        k = int(stage.split()[1])
-        return starts['turns'] + k * (c.search_climb_time + self._turn_time(c.search_yaw_rate)) + c.search_climb_time
+        wide = 0.0 if look is None else c.relocate_front_look_time
+        turns = wide + float(np.linalg.norm(self._relocate_from)) / c.approach_speed + c.relocate_look_time
+        if elapsed < wide:
+            return 'look', 'front', look, 0.0
+        if elapsed < turns:
+            return 'wide', 'bottom', c.search_wide_altitude, wide
+        turn = c.search_climb_time + self._turn_time(c.search_yaw_rate)
+        k = int((elapsed - turns) // turn)
+        height = (c.search_far_altitude, c.search_mid_altitude, c.search_low_altitude)[k % 3]
+        return 'turn', 'front', height, turns + k * turn + c.search_climb_time
 
     def _front_look_height(self) -> float | None:
         """The search height from which the front camera best reads a pad as far off as the estimate put it when
