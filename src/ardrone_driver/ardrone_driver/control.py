@@ -1,7 +1,8 @@
 """What the driver sends in each 30 ms tick: always PCMD, REF once the drone's state is known, and the one-shot and
 configuration commands that are due. Pure logic, driven by the clock and the navdata it is given; no sockets.
 
-Safety rules: a command older than the timeout becomes hover (PCMD flag 0). REF follows what was asked (take off,
+Safety rules: a command older than the timeout becomes hover (PCMD flag 0), and so does every command while navdata
+is silent and until a movement command newer than its return arrives: nothing stale is flown on reconnect. REF follows what was asked (take off,
 land); on start, and again when navdata comes back after a gap, REF waits for the drone's own state and adopts it, so
 neither a landing nor a take-off is ever sent that nobody asked for. Emergency is toggled only on request, by sending
 bit 8 until the drone's emergency bit flips (or a second passes).
@@ -19,10 +20,14 @@ from .state_bits import StateBit
 
 @dataclass
 class LinkStatus:
-    """What the driver knows of its link to the drone: connected, how many navdata gaps, the last packet's time."""
+    """What the driver knows of its link to the drone: connected, how many navdata gaps, the last packet's time,
+    when the last gap began (its last packet) and ended, and how long it lasted."""
     connected: bool = False
     gaps: int = 0
     last_navdata: float | None = None
+    lost_at: float | None = None
+    back_at: float | None = None
+    last_gap: float | None = None
 
 
 class Controller:
@@ -53,6 +58,8 @@ class Controller:
         """A navdata packet that passed the decoder and the sequence rule."""
         if not self.link.connected:
             self.link.connected = True
+            if self.link.lost_at is not None:
+                self.link.back_at, self.link.last_gap = now, now - self.link.lost_at
             if not self._asked_during_gap:
                 self.flying_wanted = bool(packet.state & StateBit.FLY)  # adopt the drone's own state
         self._asked_during_gap = False
@@ -89,8 +96,10 @@ class Controller:
     # Output -------------------------------------------------------------------------------------------------------
 
     def current_pcmd(self, now: float) -> Pcmd:
-        """The command to send at now: the last one, or hover once it is older than command_timeout."""
-        if now - self._pcmd_time > self.command_timeout:
+        """The command to send at now: the last one, or hover once it is older than command_timeout, while the link
+        is down, and until a command newer than the link's return."""
+        if now - self._pcmd_time > self.command_timeout or not self.link.connected or (
+                self.link.back_at is not None and self._pcmd_time < self.link.back_at):
             return HOVER
         return self._pcmd
 
@@ -125,3 +134,4 @@ class Controller:
         if self.link.connected and (last is None or now - last > self.navdata_timeout):
             self.link.connected = False
             self.link.gaps += 1
+            self.link.lost_at = last

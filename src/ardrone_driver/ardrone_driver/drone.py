@@ -4,10 +4,11 @@ shows, flat trim, the link's state. The lock is the one the link's threads take 
 without threads."""
 from __future__ import annotations
 
+import dataclasses
 import threading
 
 from .camera_switch import CameraSwitch
-from .control import Controller
+from .control import Controller, LinkStatus
 from .conversions import Pcmd
 from .state_bits import StateBit
 
@@ -66,6 +67,11 @@ class Drone:
             if not flying:
                 self.controller.flat_trim()
         return not flying
+
+    def link_status(self) -> LinkStatus:
+        """A copy of what the controller knows of the link (connected, gaps, when the last one began and ended)."""
+        with self.lock:
+            return dataclasses.replace(self.controller.link)
 
     @property
     def connected(self) -> bool:

@@ -95,6 +95,8 @@ class ArdroneDriver(Node):
         self._last_battery = 0.0
         self._last_sensors = -math.inf
         self._warned_bad_cmd = 0.0
+        self._link_told = (0, None)  # (gaps, back_at) of the link as last logged
+        self._video_back_after: float | None = None  # the link came back at this time: the next frame is told
         self.link = DroneLink(self.drone.controller, p['drone_ip'], p['at_port'], p['navdata_port'], p['video_port'],
                               p['navdata_local_port'], on_navdata=self.on_navdata, on_frame=self.on_frame,
                               on_error=lambda text: self.get_logger().warning(text), video=p['video'],
@@ -238,6 +240,9 @@ class ArdroneDriver(Node):
         if self._before_clock(ros_now):
             return
         self.counters['frames'] += 1
+        if self._video_back_after is not None:
+            self.get_logger().info(f'video back {received - self._video_back_after:.1f} s after navdata')
+            self._video_back_after = None
         now_ns = ros_now.nanoseconds
         received_ns = now_ns - int((time.monotonic() - received) * 1e9)
         stamp = Time(nanoseconds=self.capture_clock.capture_ns(frame.timestamp_ms, received_ns)).to_msg()
@@ -273,10 +278,25 @@ class ArdroneDriver(Node):
         return self._sized_infos[key]
 
     def publish_state(self) -> None:
-        """ardrone/state at 5 Hz (disconnected when navdata stopped)."""
-        if not self.drone.connected:
+        """ardrone/state at 5 Hz (disconnected when navdata stopped); a lost link and its return are logged."""
+        link = self.drone.link_status()
+        if not link.connected:
             self._set_state('disconnected')
+        self._tell_link(link)
         self.pub['state'].publish(String(data=self._state))
+
+    def _tell_link(self, link) -> None:
+        """One line when navdata stops (the drone hovers by itself 2 s after its last command) and one when it is
+        back, with how long it was away; the first frame after it says how long the video took."""
+        gaps, back_at = self._link_told
+        if link.gaps > gaps:
+            self.get_logger().warning(f"link lost: no navdata for {self.p['navdata_timeout']:.1f} s; commanding "
+                                      'hover, waking navdata every second')
+        if link.back_at is not None and link.back_at != back_at and link.connected:
+            self.get_logger().warning(f'link back after {link.last_gap:.1f} s without navdata '
+                                      f'({link.gaps} gaps so far); hover until a new command')
+            self._video_back_after = link.back_at
+        self._link_told = (link.gaps, link.back_at)
 
     def _set_state(self, state: str) -> None:
         if state != self._state:

@@ -22,7 +22,12 @@ class AtServer:
     """AT datagrams applied to the drone, as its firmware does."""
 
     def datagram(self, data: bytes) -> None:
-        """One UDP datagram of AT commands, each applied in turn (then counted: a test can wait for it)."""
+        """One UDP datagram of AT commands, each applied in turn (then counted: a test can wait for it); one that the
+        link loses (a link drop, or at random at at_loss) is counted as lost and never applied."""
+        if not self.link_up() or (self.config.at_loss > 0.0 and self._link_rng.random() < self.config.at_loss):
+            self.stats['at_datagrams_lost'] += 1
+            self.stats['at_datagrams'] += 1
+            return
         session_ok = False
         for text in data.decode('ascii', errors='replace').split('\r'):
             if text:

@@ -60,7 +60,7 @@ def emulator_from_scenario(path: str | Path, host: str = '127.0.0.1', ports: tup
                        seed=sc.seed, disturbances=sc.disturbances(),
                        air=Air(tuple(sc.wind), sc.gust_sigma, sc.gust_tau), flow_bias_walk=sc.flow_bias_walk,
                        flow_scale=sc.flow_scale, attitude_bias=tuple(sc.attitude_bias),
-                       sonar_dropout=sc.sonar_dropout, navdata_loss=sc.navdata_loss,
+                       sonar_dropout=sc.sonar_dropout, navdata_loss=sc.navdata_loss, at_loss=sc.at_loss,
                        video_latency_max=sc.video_latency_max, frame_loss=sc.frame_loss,
                        video_bitrate=sc.video_bitrate, ground_effect_height=sc.ground_effect_height,
                        real_time_factor=real_time_factor))

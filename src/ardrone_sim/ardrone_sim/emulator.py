@@ -4,13 +4,15 @@ navdata_source.py, video_source.py), as the driver's has (at_commands.py, navdat
 
 - AT commands on UDP (at_port): the sequence rule (a command whose number is not above the last is ignored; 1
   restarts), REF (take off, land, emergency toggle), PCMD into the motion model, FTRIM, COMWDG, CONFIG with the ACK
-  bit and multiconfig sessions, CTRL 5; the 2 s command watchdog (no command: hover, COM_WATCHDOG bit).
+  bit and multiconfig sessions, CTRL 5; a movement command flown for 0.5 s, and the 2 s link watchdog (COM_WATCHDOG bit).
 - Navdata on UDP (navdata_port): after the wake-up packet, bootstrap packets until general:navdata_demo is set,
   then demo (15 Hz) or full (200 Hz) packets with a correct checksum, to the address the wake-up came from.
 - Video on TCP (video_port): PaVE + H.264 (libx264 through PyAV) from a frame source, delayed by the configured
   latency, with the drone's capture timestamp in each header; `video:video_channel` picks the camera.
 - Disturbances (disturbances.py) on the flight clock, which starts at the first progressive PCMD: gusts into the
-  motion model, occlusions into the frame source (markers=False), navdata dropouts as packets never sent.
+  motion model, occlusions into the frame source (markers=False), navdata dropouts as packets never sent, link drops
+  as AT datagrams never applied, navdata packets never sent and frames never captured (link_up()), video stalls as
+  frames held until the stall's end. AT datagrams are also lost at random (at_loss), as navdata packets are.
 - The room and the sensors (room.py): steady wind and random gusts, the optical flow's wandering bias and scale error
   (which the drone's own hover brakes on), an attitude bias, sonar echoes lost, navdata packets lost, a video latency
   that wanders within its range, frames never captured, and the encoder's bitrate.
@@ -40,6 +42,10 @@ from .room import Air, Banded, FlowError, Gusts
 from .video_source import VideoSource
 
 
+COM_WATCHDOG_TIME = 2.0  # s without an AT command before the firmware counts the link as lost (general:com_watchdog)
+PCMD_HOLD = 0.5  # s a movement command is flown without a newer one ("briefly": clients send one every 30 ms)
+
+
 @dataclass
 class EmulatorConfig:
     """The emulated drone's sockets, pad, camera, video and sensor settings."""
@@ -66,6 +72,7 @@ class EmulatorConfig:
     attitude_bias: tuple = (0.0, 0.0)   # rad, REP-103 roll and pitch: what navdata reports minus the truth
     sonar_dropout: float = 0.0          # fraction of sonar readings without an echo (altitude_raw 0)
     navdata_loss: float = 0.0           # fraction of navdata packets lost on the link
+    at_loss: float = 0.0                # fraction of AT command datagrams lost on the link
     video_latency_max: float = 0.0      # s: above video_latency, the latency wanders between the two
     frame_loss: float = 0.0             # fraction of frames never captured
     video_bitrate: int = 0              # kbit/s of the H.264 encoder (0: constant quality)
@@ -99,6 +106,7 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
         self.gusts = Gusts(config.air, physics_rng)
         self.flow = FlowError(config.flow_bias, config.flow_bias_walk, config.flow_scale, physics_rng)
         self._video_rng = np.random.default_rng([config.seed, 2])
+        self._link_rng = np.random.default_rng([config.seed, 3])
         latency_max = max(config.video_latency, config.video_latency_max)
         self.latency = Banded(config.video_latency, latency_max, tau=2.0, rng=self._video_rng)
         self.state_bits = StateBit.NAVDATA_BOOTSTRAP
@@ -172,6 +180,19 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
 
     # Physics, and navdata out (made by navdata_source.py) -----------------------------------------------------------
 
+    def link_up(self) -> bool:
+        """Whether the Wi-Fi link carries anything now (a scenario's link drop takes it both ways)."""
+        disturbances = self.config.disturbances
+        if not disturbances.link_drops:
+            return True
+        with self.lock:
+            position = self.model.state.position
+            distance, height = float(np.hypot(position[0], position[1])), float(position[2])
+        up = not disturbances.link_down(self.flight_time(), distance, height)
+        if not up:
+            self.stats['link_down_ticks'] += 1
+        return up
+
     def flight_time(self) -> float | None:
         """Seconds since the first progressive PCMD (the disturbances' clock), None before it."""
         return None if self.flight_start is None else self.clock() - self.flight_start
@@ -185,14 +206,16 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
             self._sleep(next_step - self.clock())
 
     def physics_step(self, dt: float) -> None:
-        """The room and the drone dt on; 2 s without a command: hover (the drone's watchdog)."""
+        """The room and the drone dt on. A movement command is flown for PCMD_HOLD after it came, then hover (the
+        drone goes briefly the way one PCMD says: its clients send one every 30 ms); 2 s without any command sets
+        COM_WATCHDOG (the firmware's link watchdog, general:com_watchdog), and the drone hovers on where it is,
+        flying, until commands come back (docs/real-drone.md, "When the link is lost")."""
         with self.lock:
-            silent = self.clock() - self.last_command_time > 2.0
-            if silent:
+            quiet = self.clock() - self.last_command_time
+            if quiet > COM_WATCHDOG_TIME:
                 self.state_bits |= StateBit.COM_WATCHDOG
             self._room_step(dt)
-            self.model.step(dt, self.takeoff_bit or (silent and self.model.state.mode != 'landed'),
-                            None if silent else self.pcmd)
+            self.model.step(dt, self.takeoff_bit, None if quiet > PCMD_HOLD else self.pcmd)
 
     def _room_step(self, dt: float) -> None:
         """Advance the air and the flow error by dt and hand them to the motion model (under the lock)."""
@@ -209,7 +232,7 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
             self._nav.settimeout(max(0.0005, min(0.1, (next_send - self.clock()) / self.config.real_time_factor)))
             try:
                 data, address = self._nav.recvfrom(64)
-                if data[:1] in (b'\x01', b'\x02'):
+                if data[:1] in (b'\x01', b'\x02') and self.link_up():
                     self.navdata_client = address
                     self.stats['navdata_wake_ups'] += 1
             except (socket.timeout, OSError):

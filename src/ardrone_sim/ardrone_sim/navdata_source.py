@@ -25,7 +25,7 @@ class NavdataSource:
     def navdata_packet(self) -> bytes | None:
         """The next navdata datagram, or None (counted) when a dropout or the link's loss takes it."""
         packet = self.packet(self.full_navdata())
-        if self.config.disturbances.navdata_lost(self.flight_time()) or (
+        if not self.link_up() or self.config.disturbances.navdata_lost(self.flight_time()) or (
                 self.config.navdata_loss > 0.0 and self._noise.random() < self.config.navdata_loss):
             self.stats['navdata_dropped'] += 1
             return None

@@ -1,6 +1,6 @@
 """Simulator scenarios (config/sim/*.yaml): where the drone starts, the pad, the room (wind and gusts), the sensors as
 they are on the drone (noise, biases, losses, latency), the camera (blur, gain, bitrate) and scheduled disturbances
-(gusts, marker occlusions, navdata dropouts: disturbances.py). An unknown key is an error that names it.
+(gusts, marker occlusions, navdata dropouts, link drops, video stalls: disturbances.py). An unknown key is an error that names it.
 docs/simulator.md gives each key's unit, its default and where its value comes from."""
 from __future__ import annotations
 
@@ -39,6 +39,7 @@ class SimScenario:
     attitude_bias: list = field(default_factory=lambda: [0.0, 0.0])  # rad, roll and pitch as reported minus true
     sonar_dropout: float = 0.0          # fraction of sonar readings lost
     navdata_loss: float = 0.0           # fraction of navdata packets lost
+    at_loss: float = 0.0                # fraction of AT command datagrams lost
     video_latency_max: float = 0.0      # s: when above video_latency, the latency wanders between the two
     frame_loss: float = 0.0             # fraction of video frames lost
     video_bitrate: int = 0              # kbit/s of the drone's H.264 encoder (0: constant quality)
@@ -48,10 +49,13 @@ class SimScenario:
     gusts: list = field(default_factory=list)             # [{at: s, duration: s, velocity: [x, y] m/s}]
     occlusions: list = field(default_factory=list)        # [{at: s, duration: s, camera: front|bottom|both}]
     navdata_dropouts: list = field(default_factory=list)  # [{at: s, duration: s}]
+    link_drops: list = field(default_factory=list)        # [{at: s, duration: s, within: m, below: m}]
+    video_stalls: list = field(default_factory=list)      # [{at: s, duration: s}]
 
     def disturbances(self) -> Disturbances:
         """The scenario's timed events, parsed and checked."""
-        return Disturbances.parse(self.gusts, self.occlusions, self.navdata_dropouts)
+        return Disturbances.parse(self.gusts, self.occlusions, self.navdata_dropouts, self.link_drops,
+                                  self.video_stalls)
 
 
 def load_scenario(path: str | Path) -> SimScenario:
@@ -81,7 +85,7 @@ def load_scenario(path: str | Path) -> SimScenario:
 
 
 PAIRS = ('flow_bias', 'wind', 'attitude_bias', 'gain_range')
-FRACTIONS = ('sonar_dropout', 'navdata_loss', 'frame_loss')
+FRACTIONS = ('sonar_dropout', 'navdata_loss', 'at_loss', 'frame_loss')
 NON_NEGATIVE = ('video_latency', 'video_latency_max', 'image_noise', 'flow_sigma', 'attitude_sigma', 'accel_sigma',
                 'sonar_sigma', 'gust_sigma', 'flow_bias_walk', 'video_bitrate', 'exposure', 'ground_effect_height')
 

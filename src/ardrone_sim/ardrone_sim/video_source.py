@@ -36,9 +36,16 @@ class VideoSource:
     def shoot(self, period: float) -> tuple[float, Shot | None]:
         """The capture half of capture(): the latency, and what the frame is to show (None: lost)."""
         latency = self.latency.step(period)
+        if not self.link_up():
+            self.stats['video_frames_lost_link'] += 1
+            return latency, None
         if self.config.frame_loss > 0.0 and self._video_rng.random() < self.config.frame_loss:
             self.stats['video_frames_lost'] += 1
             return latency, None
+        held = self.config.disturbances.video_held_until(self.flight_time())
+        if held is not None:  # a stall: delivered at its end, all together
+            self.stats['video_frames_stalled'] += 1
+            latency = max(latency, held - self.flight_time())
         channel = int(self.settings.get('video:video_channel', '0'))
         with self.lock:
             state = copy.deepcopy(self.model.state)

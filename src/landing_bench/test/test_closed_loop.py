@@ -77,13 +77,23 @@ def test_the_bottom_camera_missing_the_pad_starts_the_relocation_search():
 
 @pytest.mark.parametrize('scenario, reason', [
     (Scenario(emergency_at=3.0), 'drone emergency'),
-    (Scenario(disconnect=(3.0, 4.0)), 'drone disconnected'),
+    (Scenario(disconnect=(3.0, 9.0)), 'drone disconnected for more than 5 s'),
     (Scenario(battery_drop_at=3.0), 'battery low'),
     (Scenario(start=(-9.0, 0.0, 0.75), yaw=0.0, duration=105.0), 'search timed out'),
 ])
 def test_failures_abort(scenario, reason):
     outcome = simulate(scenario)
     assert outcome.aborted and reason in outcome.phases[-1][2] and not outcome.landed
+
+
+@pytest.mark.parametrize('phase', ['approach', 'align', 'descend'])
+def test_a_link_drop_of_3_s_is_hovered_through_and_the_landing_resumes(phase):
+    nominal = simulate(Scenario())
+    at = next(t for t, p, _ in nominal.phases if p == phase) + 0.3
+    outcome = simulate(Scenario(disconnect=(at, at + 3.0)))
+    assert outcome.landed and outcome.error < 0.05 and not outcome.unsafe, outcome.phases
+    if phase == 'descend':  # blind for 3 s: the marker is found again from the approach height first
+        assert 'align' in _phases(outcome)[_phases(outcome).index('descend') + 1:]
 
 
 def test_a_search_that_finds_nothing_holds_its_place_in_the_wind():

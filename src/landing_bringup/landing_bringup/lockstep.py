@@ -239,7 +239,8 @@ class Lockstep:
 
     def _control(self) -> None:
         r = self.readings
-        decision = self.controller.step(self.t, r['estimate'], r['state'], r['battery'], r['altitude'], r['flow'],
+        state = r['state'] if self.drone.connected else 'disconnected'  # as the driver's ardrone/state says
+        decision = self.controller.step(self.t, r['estimate'], state, r['battery'], r['altitude'], r['flow'],
                                         r['heading'])
         for action in decision.actions:
             if action is Action.TAKEOFF:

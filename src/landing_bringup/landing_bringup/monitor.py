@@ -16,7 +16,7 @@ from rclpy.time import Time
 from std_msgs.msg import Empty, String
 from std_srvs.srv import Trigger
 
-EVENT_PREFIXES = ('phase ', 'dropout')  # the controller's log lines a report keeps (landing_controller.node)
+EVENT_PREFIXES = ('phase ', 'dropout', 'link ')  # the controller's log lines a report keeps (landing_controller.node)
 
 
 class Monitor:

@@ -38,8 +38,13 @@
   the landing will end (the estimate led by its velocity over `touchdown_lead`) over the pad, then at `land_height`
   (led by the descent rate over `land_lead`) the land command; the drone's own manoeuvre has centimetres left to
   fall (the ground effect makes them uncontrollable).
-- aborted: from anywhere, by request or by failure (timeout, too many retries, drone in emergency or disconnected,
-  battery low); the failsafe lands in place or hovers.
+- aborted: from anywhere, by request or by failure (timeout, too many retries, drone in emergency, the link down
+  longer than `link_loss_time`, battery low); the failsafe lands in place or hovers.
+
+A link drop (ardrone/state `disconnected`: the driver hears no navdata) is ridden out: the controller hovers (so do the
+drone's firmware when commands stop reaching it and the driver when they come back) for up to `link_loss_time`; when
+the link is back the landing resumes from where the drone is, the phase's clock not counting the drop; a descent (or
+a touchdown before its land command) goes back to align first, to find the marker again from the approach height.
 
 Loss handling: no estimate for `estimate_timeout` -> hover; marker lost (covariance above `lost_sigma`) during align
 or descend -> hold `lost_hold` s, then relocate or align again; a dropout in the approach that outlasts
@@ -228,6 +233,11 @@ class ControllerConfig:
     battery_min: float = param(0.15, 'below this battery fraction, land now', low=0.0, high=0.9, live=True)
     geofence: float = param(5.0, 'farther than this from the pad (by the estimate): abort', unit='m', low=0.5,
                             high=100.0, live=True)
+    link_loss_time: float = param(5.0, 'a link drop (no navdata) shorter than this is ridden out hovering, then the '
+                                  'landing resumes; longer, abort (the failsafe). The firmware hovers 2 s after its '
+                                  'last command; in 5 s a hovering drone drifts 15 cm on its flow bias (3 cm/s), '
+                                  'still under the bottom view at the approach height', unit='s', low=0.0,
+                                  high=60.0, live=True)
     failsafe: str = param('land', 'what an abort does: land in place, or hover', choices=('land', 'hover'),
                           live=True)
     command_rate_limit: float = param(4.0, 'how fast a command may change', unit='1/s', low=0.1, high=100.0,
@@ -326,6 +336,7 @@ class LandingController:
         self._asked: deque[tuple[float, np.ndarray]] = deque()  # (t, horizontal acceleration asked for), pad frame
         self._sent = HOVER  # the command sent last (its pitch tilts the front view)
         self._relocate_from: np.ndarray | None = None  # where a relocation began, by the estimate (landing_pad)
+        self._link_lost_since: float | None = None  # when ardrone/state said disconnected
 
     def reconfigure(self, config: ControllerConfig) -> None:
         """Fly on with another config (a parameter changed in flight): the gains take effect at the next step,
@@ -372,6 +383,10 @@ class LandingController:
         fresh = None
         if estimate is not None and t - estimate.t <= self.c.estimate_timeout:
             fresh = self._lead(estimate, t)
+        if self._link_down(t, drone_state):  # hover through it: nothing the drone senses reaches us
+            self._remember(t, np.zeros(2))
+            self._sent = self.limiter.step(HOVER, dt)
+            return Decision(self._sent, self._actions, self.phase, self.reason, self._events)
         failure = self._failure(drone_state, battery)
         if fresh is not None and np.linalg.norm(fresh.position[:2]) > self.c.geofence and self.phase in (
                 Phase.APPROACH, Phase.ALIGN, Phase.RELOCATE, Phase.DESCEND):
@@ -428,8 +443,38 @@ class LandingController:
             s = e
         return Estimate(t, p, v, estimate.yaw, estimate.sigma)
 
+    def _link_down(self, t: float, drone_state: str | None) -> bool:
+        """Whether the link is down and being ridden out now (hover); aborts once it has been down longer than
+        link_loss_time, and resumes the landing when it comes back."""
+        flying = self.phase not in (Phase.IDLE, Phase.LANDED, Phase.ABORTED)
+        if drone_state == 'disconnected':
+            if self._link_lost_since is None:
+                self._link_lost_since = t
+                if flying:
+                    self._events.append(f'link lost in the {self.phase}: hovering, waiting up to '
+                                        f'{self.c.link_loss_time:.0f} s for it')
+            if flying and t - self._link_lost_since > self.c.link_loss_time:
+                self._enter(Phase.ABORTED, t, f'drone disconnected for more than {self.c.link_loss_time:.0f} s')
+                return False
+            return flying
+        if self._link_lost_since is not None:
+            gap, self._link_lost_since = t - self._link_lost_since, None
+            if flying:
+                self._resume(t, gap)
+        return False
+
+    def _resume(self, t: float, gap: float) -> None:
+        """The link is back after gap s: the phase goes on with its clock set back by the gap, its loss timers
+        started over; a descent, or a touchdown before the land command, first aligns again (the drone hovered
+        blind, and may have drifted off the pad)."""
+        self._events.append(f'link back after {gap:.1f} s: resuming the {self.phase}')
+        self.since += gap
+        self._still_since = self._lost_since = self._unseen_since = self._centring_since = None
+        if self.phase == Phase.DESCEND or (self.phase == Phase.TOUCHDOWN and self._land_sent_at is None):
+            self._enter(Phase.ALIGN, t, f'link back after {gap:.1f} s: align again before going down')
+
     def _failure(self, drone_state: str | None, battery: float | None) -> str | None:
-        if drone_state in ('emergency', 'disconnected'):
+        if drone_state == 'emergency':
             return f'drone {drone_state}'
         if battery is not None and battery < self.c.battery_min:
             return f'battery low ({100 * battery:.0f} %)'
