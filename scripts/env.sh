@@ -16,8 +16,11 @@ case ":${AMENT_PREFIX_PATH:-}:" in
 esac
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 # The domain `land` runs its graph in, unless the shell has one: every shell that sourced this sees that graph
-# (ros2 topic list, RViz). A second landing at once needs another (ROS_DOMAIN_ID=43 ./run.sh); land refuses a taken one.
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+# (ros2 topic list, RViz). It is a default, marked as such (LANDING_DEFAULT_DOMAIN): a second ./run.sh at once finds
+# it taken and takes a free one, printing it; a domain the user chose (ROS_DOMAIN_ID=43 ./run.sh) is refused if taken.
+if [ -z "${ROS_DOMAIN_ID:-}" ]; then
+  export ROS_DOMAIN_ID=42 LANDING_DEFAULT_DOMAIN=42
+fi
 export FASTRTPS_DEFAULT_PROFILES_FILE="$_landing_ws/config/fastdds.xml"
 export FASTDDS_DEFAULT_PROFILES_FILE="$_landing_ws/config/fastdds.xml"
 eval "$_landing_options"

@@ -7,7 +7,7 @@ ws=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # shellcheck source=scripts/env.sh
 source "$ws/scripts/env.sh"
 # Every test picks a domain of its own (and land a free one): none may join the shell's, where a user's graph may run.
-unset ROS_DOMAIN_ID
+unset ROS_DOMAIN_ID LANDING_DEFAULT_DOMAIN
 cd "$ws"
 results="$ws/build/test_results"
 rm -rf "$results" "$ws"/build/*/pytest.xml

@@ -8,6 +8,7 @@ WORKSPACE = Path(__file__).resolve().parents[1]
 # Run from a shell that sourced scripts/env.sh (ROS_DOMAIN_ID=42), a land started without --domain-id would join the
 # user's graph there; each test picks its own domain instead, and land without one claims a free one.
 os.environ.pop('ROS_DOMAIN_ID', None)
+os.environ.pop('LANDING_DEFAULT_DOMAIN', None)
 
 
 @pytest.fixture

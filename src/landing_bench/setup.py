@@ -21,6 +21,7 @@ setup(
         'console_scripts': [
             'bench_landing = landing_bench.bench_landing:main',
             'bench_sim = landing_bench.bench_sim:main',
+            'bench_link = landing_bench.bench_link:main',
             'bench_replay = landing_bench.bench_replay:main',
             'bench_aruco = landing_bench.bench_aruco:main',
             'bench_dds = landing_bench.bench_dds:main',

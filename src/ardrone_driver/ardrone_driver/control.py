@@ -2,9 +2,10 @@
 configuration commands that are due. Pure logic, driven by the clock and the navdata it is given; no sockets.
 
 Safety rules: a command older than the timeout becomes hover (PCMD flag 0), and so does every command while navdata
-is silent and until a movement command newer than its return arrives: nothing stale is flown on reconnect. REF follows what was asked (take off,
-land); on start, and again when navdata comes back after a gap, REF waits for the drone's own state and adopts it, so
-neither a landing nor a take-off is ever sent that nobody asked for. Emergency is toggled only on request, by sending
+is silent and until a movement command newer than its return arrives: nothing stale is flown on reconnect. REF
+follows what was asked (take off, land); on start REF waits for the drone's own state and adopts it, and when navdata
+comes back after a gap a take-off wish yields to a drone that has landed meanwhile: neither a landing nor a take-off
+is ever sent that nobody asked for, and a land asked stands across the gap. Emergency is toggled only on request, by sending
 bit 8 until the drone's emergency bit flips (or a second passes).
 """
 from __future__ import annotations
@@ -45,7 +46,7 @@ class Controller:
         self.link = LinkStatus()
         self.state: int | None = None
         self.flying_wanted: bool | None = None
-        self._asked_during_gap = False
+        self._asked_since_navdata = False
         self._pcmd = HOVER
         self._pcmd_time = -1e9
         self._once: list[str] = []
@@ -60,9 +61,8 @@ class Controller:
             self.link.connected = True
             if self.link.lost_at is not None:
                 self.link.back_at, self.link.last_gap = now, now - self.link.lost_at
-            if not self._asked_during_gap:
-                self.flying_wanted = bool(packet.state & StateBit.FLY)  # adopt the drone's own state
-        self._asked_during_gap = False
+            self._adopt(bool(packet.state & StateBit.FLY))
+        self._asked_since_navdata = False
         self.link.last_navdata = now
         self.state = packet.state
         if packet.state & StateBit.COM_WATCHDOG:
@@ -71,6 +71,14 @@ class Controller:
             for key, value in self.initial_configs:  # a drone that (re)started: configure it again
                 self.configs.put(key, value)
 
+    def _adopt(self, flying: bool) -> None:
+        """Navdata is back (or here for the first time): what REF asks for from now on. Nothing asked yet: the
+        drone's own state. A take-off asked before the gap, of a drone that has landed meanwhile (its battery, a
+        restart): landed, no take-off nobody asked for now. A land asked, even before the gap, stands until the
+        drone has landed: a land sent into a dead link is not forgotten when it comes back."""
+        if self.flying_wanted is None or (self.flying_wanted and not flying and not self._asked_since_navdata):
+            self.flying_wanted = flying
+
     def set_command(self, pcmd: Pcmd, now: float) -> None:
         """The movement command to send from now on."""
         self._pcmd, self._pcmd_time = pcmd, now
@@ -78,12 +86,12 @@ class Controller:
     def takeoff(self) -> None:
         """Ask to fly: REF with the take-off bit until the drone reports flying."""
         self.flying_wanted = True
-        self._asked_during_gap = not self.link.connected
+        self._asked_since_navdata = True
 
     def land(self) -> None:
         """Ask to land: REF without the take-off bit."""
         self.flying_wanted = False
-        self._asked_during_gap = not self.link.connected
+        self._asked_since_navdata = True
 
     def emergency(self, now: float) -> None:
         """Toggle the drone's emergency state (cut motors, or leave emergency)."""

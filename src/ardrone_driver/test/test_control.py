@@ -77,3 +77,43 @@ def test_cmd_vel_mapping_signs_units_and_bad_values():
     assert pcmd_from_twist(3.0, 0, 0, 0, 0, 0).pitch == -1.0
     with pytest.raises(ValueError, match='NaN or inf'):
         pcmd_from_twist(float('nan'), 0, 0, 0, 0, 0)
+
+
+def _pcmds(commands):
+    return [c.split('=')[1].split(',', 1)[1] for c in commands if c.startswith('AT*PCMD=')]
+
+
+def test_nothing_stale_is_flown_while_the_link_is_down_nor_when_it_comes_back():
+    c = Controller(None, command_timeout=5.0)
+    c.on_navdata(_nav(StateBit.FLY), 0.0)
+    c.set_command(Pcmd(0.1, -0.2, 0.3, -0.4, False), 0.0)
+    assert _pcmds(c.tick(0.03)) != ['0,0,0,0,0\r']
+    c.set_command(Pcmd(0.1, -0.2, 0.3, -0.4, False), 1.0)  # the controller goes on commanding into the dead link
+    assert _pcmds(c.tick(1.5)) == ['0,0,0,0,0\r'] and not c.link.connected   # navdata silent for 1.5 s: hover
+    c.on_navdata(_nav(StateBit.FLY, 2), 3.2)
+    assert c.link.connected and c.link.last_gap == pytest.approx(3.2) and c.link.back_at == 3.2
+    assert _pcmds(c.tick(3.23)) == ['0,0,0,0,0\r']          # the command from before the return: still hover
+    assert _refs(c.tick(3.26)) == [REF_BASE | REF_TAKEOFF]   # and the drone's own state adopted: it flies on
+    c.set_command(Pcmd(0.1, -0.2, 0.3, -0.4, False), 3.3)
+    assert _pcmds(c.tick(3.33)) != ['0,0,0,0,0\r']          # a new one is obeyed
+
+
+def test_a_land_asked_while_the_link_is_down_is_sent_on_and_on_across_the_return():
+    c = Controller(None)
+    c.on_navdata(_nav(StateBit.FLY), 0.0)
+    c.tick(1.5)
+    c.land()
+    assert _refs(c.tick(1.53)) == [REF_BASE]                 # into the dead link, every tick
+    c.on_navdata(_nav(StateBit.FLY, 2), 4.0)                 # back, still flying: the land is not forgotten
+    assert all(_refs(c.tick(4.0 + 0.03 * k)) == [REF_BASE] for k in range(1, 20))
+
+
+def test_a_land_sent_just_before_the_link_was_declared_lost_is_not_cancelled_by_its_return():
+    c = Controller(None)
+    c.on_navdata(_nav(StateBit.FLY), 0.0)
+    c.tick(0.5)
+    c.land()                                                 # navdata silent 0.5 s: not yet declared lost
+    c.tick(1.5)
+    assert not c.link.connected
+    c.on_navdata(_nav(StateBit.FLY, 2), 3.0)                 # back, still flying
+    assert _refs(c.tick(3.03)) == [REF_BASE]

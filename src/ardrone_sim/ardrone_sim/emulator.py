@@ -107,6 +107,7 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
         self.flow = FlowError(config.flow_bias, config.flow_bias_walk, config.flow_scale, physics_rng)
         self._video_rng = np.random.default_rng([config.seed, 2])
         self._link_rng = np.random.default_rng([config.seed, 3])
+        self._link_was_up = True
         latency_max = max(config.video_latency, config.video_latency_max)
         self.latency = Banded(config.video_latency, latency_max, tau=2.0, rng=self._video_rng)
         self.state_bits = StateBit.NAVDATA_BOOTSTRAP
@@ -189,8 +190,10 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
             position = self.model.state.position
             distance, height = float(np.hypot(position[0], position[1])), float(position[2])
         up = not disturbances.link_down(self.flight_time(), distance, height)
-        if not up:
-            self.stats['link_down_ticks'] += 1
+        if not up and self._link_was_up:
+            self.stats['link_drops'] += 1
+            self.stats['link_dropped_at'] = self.clock()  # the drone's clock (a lockstep run's time axis)
+        self._link_was_up = up
         return up
 
     def flight_time(self) -> float | None:

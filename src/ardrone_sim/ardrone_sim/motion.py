@@ -22,11 +22,13 @@ BASE_LINK_HEIGHT = 0.05  # m: base_link (the cameras, the sonar) above the skids
 
 @dataclass
 class Limits:
-    """The drone's configured limits (its euler_angle_max, control_vz_max, control_yaw, altitude_max)."""
+    """The drone's configured limits (its euler_angle_max, control_vz_max, control_yaw, altitude_max and
+    altitude_min: flying, the firmware holds the skids no lower than that; only its landing manoeuvre goes below)."""
     euler_angle_max: float = 0.21      # rad
     control_vz_max: float = 0.7        # m/s
     control_yaw: float = 1.75          # rad/s
     altitude_max: float = 3.0          # m
+    altitude_min: float = 0.05         # m (control:altitude_min, 50 mm, the SDK's default)
 
 
 @dataclass
@@ -126,12 +128,21 @@ class MotionModel:
         if s.position[2] >= self.limits.altitude_max:
             s.position[2] = self.limits.altitude_max
             s.velocity[2] = min(s.velocity[2], 0.0)
+        was_above = s.position[2] - dt * s.velocity[2] >= self.limits.altitude_min - 1e-9
+        if s.mode in ('flying', 'hovering') and was_above and s.position[2] < self.limits.altitude_min:
+            s.position[2] = self.limits.altitude_min  # commanded down to the floor: it holds altitude_min
+            s.velocity[2] = 0.0
         if s.mode == 'taking_off' and s.position[2] >= self.dyn.takeoff_height:
             s.mode = 'hovering'
         elif s.mode in ('flying', 'hovering'):
             s.mode = 'hovering' if hover else 'flying'
-        if s.position[2] <= 0.0 and s.mode != 'taking_off':
+        if s.position[2] <= 0.0 and s.mode == 'landing':
             self._touch_down()
+        elif s.position[2] <= 0.0 and s.mode in ('flying', 'hovering'):
+            # Commanded down to the floor: it sits there, flying, until told to land or to climb (no take-off of
+            # its own, as a landed drone that still has REF's take-off bit would do).
+            s.position[2] = 0.0
+            s.velocity[:] = 0.0
 
     def _vertical_target(self, gaz: float) -> float:
         mode = self.state.mode

@@ -8,10 +8,11 @@ import pytest
 from ardrone_driver.at_commands import CommandSequencer
 from landing_common.testing import wait_until
 
-from ardrone_sim.disturbances import Disturbances, Dropout, Gust, Occlusion
+from ardrone_sim.disturbances import DisturbanceError, Disturbances, Dropout, Gust, Occlusion
 from ardrone_sim.emulator import DroneEmulator, EmulatorConfig
 from ardrone_sim.motion import MotionModel
 from ardrone_sim.scenario import load_scenario
+from ardrone_driver.state_bits import StateBit
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'sim'
 
@@ -103,3 +104,53 @@ def test_the_flight_clock_starts_at_the_first_progressive_pcmd_and_drives_dropou
     hidden = [t - start for t, markers in seen if not markers]
     assert hidden and all(0.19 < t < 0.61 for t in hidden)
     assert any(markers for t, markers in seen if t - start > 0.65)
+
+
+def test_a_link_drop_starts_where_the_scenario_puts_it():
+
+    d = Disturbances.parse([], [], [], [{'at': 0.5, 'duration': 2.0, 'within': 0.2, 'below': 0.5}],
+                           [{'at': 1.0, 'duration': 1.5}])
+    assert not d.link_down(3.0, 1.0, 0.4) and not d.link_down(3.1, 0.1, 0.7)  # too far, then too high
+    assert not d.link_down(4.0, 0.1, 0.45)                                      # there: 0.5 s to go
+    assert d.link_down(4.5, 0.3, 0.8) and d.link_down(6.4, 2.0, 1.0) and not d.link_down(6.5, 0.1, 0.4)
+    assert d.video_held_until(0.9) is None and d.video_held_until(1.2) == 2.5
+
+
+@pytest.mark.parametrize('entry, said', [({'at': 1, 'duration': 1, 'below': -1}, 'below must be a distance'),
+                                         ({'at': 1, 'duration': 1, 'camera': 'front'}, 'unknown key')])
+def test_bad_link_drops_are_refused_by_name(entry, said):
+
+    with pytest.raises(DisturbanceError, match=said) as error:
+        Disturbances.parse([], [], [], [entry])
+    assert 'link_drops[0]' in str(error.value)
+
+
+def test_a_link_drop_takes_the_commands_the_navdata_and_the_video_and_the_drone_hovers_on_by_itself():
+    """Driven on its own clock, as lockstep drives it: a drop from 1 s to 4 s of flight."""
+    now = [0.0]
+    d = Disturbances.parse([], [], [], [{'at': 1.0, 'duration': 3.0}])
+    emulator = DroneEmulator(EmulatorConfig(start=(0.0, 0.0, 1.0), disturbances=d),
+                             frame_source=lambda channel, state, markers: None)
+    emulator.clock = lambda: now[0]
+    emulator.last_command_time = 0.0
+    s = CommandSequencer()
+
+    def fly_to(t: float, forward: bool = False) -> None:
+        while now[0] < t - 1e-9:
+            if forward and round(now[0] / 0.005) % 6 == 0:
+                emulator.datagram(s.pcmd(0.0, -0.5, 0.0, 0.0, hover=False).encode())
+            emulator.physics_step(0.005)
+            now[0] += 0.005
+
+    fly_to(0.9, forward=True)                            # flying forward on commands every 30 ms
+    assert emulator.navdata_packet() is not None and emulator.shoot(0.1)[1] is not None
+    fly_to(1.0, forward=True)
+    applied = emulator.stats['at_PCMD']
+    fly_to(1.5, forward=True)
+    assert emulator.stats['at_PCMD'] == applied and emulator.stats['at_datagrams_lost'] > 10
+    assert emulator.navdata_packet() is None and emulator.shoot(0.1)[1] is None
+    fly_to(3.9)                                          # the last command was flown 0.5 s, then hover
+    assert emulator.state_bits & StateBit.COM_WATCHDOG and emulator.model.state.mode != 'landed'
+    assert np.linalg.norm(emulator.model.state.velocity[:2]) < 0.05 and emulator.model.state.position[2] > 0.8
+    fly_to(4.2, forward=True)
+    assert emulator.stats['at_PCMD'] > applied and emulator.navdata_packet() is not None

@@ -77,7 +77,8 @@ def as_trial(summary: dict) -> dict:
             'touchdown': summary.get('touchdown_m'), 'unsafe': unsafe, 'aborted': summary.get('outcome') == 'aborted',
             'phases': summary.get('phases') or [], 'events': events,
             'dropouts': sum(text.startswith('dropout:') for _, text in events),
-            **{k: summary.get(k) for k in ('outcome', 'exit_code', 'scenario', 'kept')}}
+            **{k: summary.get(k) for k in ('outcome', 'exit_code', 'scenario', 'kept', 'link_dropped_at',
+                                           'vision_delay_s')}}
 
 
 def trial(spec: dict) -> dict:
@@ -86,7 +87,8 @@ def trial(spec: dict) -> dict:
     kept under spec['failures'] when it is worth keeping."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        scenario = _scenario(family(spec['family']), spec['k'], spec['paper'], folder, spec['family'])
+        base = dict(family(spec['family']), **spec.get('extra', {}))  # a campaign's own keys (bench_link's drops)
+        scenario = _scenario(base, spec['k'], spec['paper'], folder, spec['family'])
         command = [executable('landing_bringup', 'land'), '--scenario', str(scenario), '--quiet', '--no-plots',
                    '--timeout', str(spec['timeout']), '--runs-dir', str(folder)]
         command += (['--domain-id', str(spec['domain_id'])] if spec.get('domain_id') is not None else []) + (
@@ -98,8 +100,10 @@ def trial(spec: dict) -> dict:
         env = {k: v for k, v in os.environ.items() if k not in ('MALLOC_TRIM_THRESHOLD_', 'ROS_DOMAIN_ID')}
         done = subprocess.run(command, capture_output=True, text=True, timeout=spec['timeout'] + 90, env=env)
         run = next(iter(folder.glob('lockstep-*' if spec.get('lockstep') else 'land-*')), None)
-        summary = json.loads((run / 'report.json').read_text())['summary'] if run else {}
+        content = json.loads((run / 'report.json').read_text()) if run else {}
+        summary = content.get('summary', {})
         summary['exit_code'] = done.returncode
+        summary['link_dropped_at'] = content.get('counters', {}).get('emulator', {}).get('link_dropped_at')
         summary['scenario'] = yaml.safe_load(scenario.read_text())
         if run is not None and worth_keeping(summary, spec['keep_beyond']):
             kept = Path(spec['failures']) / scenario.stem

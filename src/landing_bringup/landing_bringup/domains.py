@@ -38,6 +38,7 @@ class Claim:
 
     domain_id: int
     lock: IO
+    passed_over: str = ''  # why the default domain asked for was not taken (a yielding claim)
 
     def release(self) -> None:
         """Give the domain back."""
@@ -49,14 +50,19 @@ def lock_path(domain_id: int) -> Path:
     return Path(tempfile.gettempdir()) / f'ros_landing_domain_{domain_id}.lock'
 
 
-def claim(domain_id: int | None, look_time: float = LOOK_TIME) -> Claim:
-    """The domain asked for (refused with DomainInUse if taken), or the first free one when None."""
+def claim(domain_id: int | None, look_time: float = LOOK_TIME, yielding: bool = False) -> Claim:
+    """The domain asked for (refused with DomainInUse if taken, unless yielding: then the first free one, saying
+    why in passed_over), or the first free one when None."""
     if domain_id is not None:
         found = _try(domain_id, look_time)
-        if isinstance(found, str):
+        if isinstance(found, Claim):
+            return found
+        if not yielding:
             raise DomainInUse(f'ROS domain {domain_id} is in use: {found} (choose another with --domain-id, '
                               'or leave it out and a free one is taken)')
-        return found
+        free = claim(None, look_time)
+        free.passed_over = found
+        return free
     reasons = []
     for candidate in FREE_DOMAINS:
         found = _try(candidate, look_time)

@@ -8,8 +8,14 @@ into aruco_pose and landing_ekf instead, and --replay BAG --offline runs it thro
 (replay.py). --lockstep flies the simulated landing in this process on a simulated clock, through every node's core
 (lockstep.py): the same landing on every run, under any load, faster than real time.
 
-Exit codes: 0 landed (or replayed), 1 aborted or timed out, 2 could not start (the domain in use, too), 3 a node
-died, 130 interrupted.
+Whatever ends a flight (an abort, a time-out, a node that died, Ctrl-C), land does not exit while the drone may be
+in the air: it asks the controller to abort and the driver to land, again and again, until the driver's navdata says
+landed, for --land-wait seconds at most (a link that is down comes back; the driver sends the land command with every
+AT tick), printing what it is doing; if it never hears that, it says so plainly and exits 4. A second Ctrl-C exits at
+once (with that warning, if the drone was not seen landed).
+
+Exit codes: 0 landed (or replayed), 1 aborted or timed out (and landed in place), 2 could not start (the domain in
+use, too), 3 a node died, 4 the drone may still be flying (its landing was never confirmed), 130 interrupted.
 """
 from __future__ import annotations
 
@@ -66,9 +72,13 @@ def parse_args(argv):
     parser.add_argument('--timeout', type=float, default=150.0,
                         help='give up after this many seconds (the search alone may take 90)')
     parser.add_argument('--runs-dir', default='runs')
-    parser.add_argument('--domain-id', type=int, default=_environment_domain(),
+    parser.add_argument('--domain-id', type=int, default=None,
                         help='ROS domain of the graph (default: $ROS_DOMAIN_ID, else a free one); refused when it '
-                             'already has a landing graph')
+                             'already has a landing graph, unless it is only scripts/env.sh\'s default (42), which '
+                             'gives way to a free one')
+    parser.add_argument('--land-wait', type=float, default=60.0,
+                        help='after an abort, a time-out or Ctrl-C: how long to keep asking the drone to land until '
+                             'it says it has (default 60 s; the firmware hovers while the link is down)')
     parser.add_argument('--no-plots', action='store_true')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
     parser.add_argument('--record', action='store_true', help='record every topic to a bag in the run folder')
@@ -90,6 +100,9 @@ def parse_args(argv):
                              'core (no DDS, no sockets, no wall clock: the same landing every time, as fast as the '
                              'CPU goes)')
     args = parser.parse_args(argv)
+    args.domain_yields = args.domain_id is None and _default_domain(_environment_domain())
+    if args.domain_id is None:
+        args.domain_id = _environment_domain()
     if args.lockstep and (args.drone_ip or args.replay or args.record):
         parser.error('--lockstep flies the simulator in this process: no --drone-ip, --replay or --record')
     if args.real_time_factor is not None and (args.drone_ip or args.replay or args.lockstep
@@ -99,6 +112,8 @@ def parse_args(argv):
     if args.domain_id is not None and not 0 <= args.domain_id <= domains.MAX_DOMAIN:
         parser.error(f'--domain-id {args.domain_id}: a ROS domain id is 0-{domains.MAX_DOMAIN} '
                      '(Fast DDS has no ports above)')
+    if args.land_wait < 0:
+        parser.error('--land-wait must be >= 0')
     if args.rate <= 0 or args.start < 0:
         parser.error('--rate must be > 0 and --start >= 0')
     if args.replay and args.drone_ip:
@@ -142,11 +157,9 @@ def main(argv=None, stop: threading.Event | None = None) -> int:
     monitor = Monitor(args.real_time_factor)
     try:
         code, outcome = _fly(args, monitor, children, stop, real)
+        if code != 0:
+            code, outcome = _bring_down(args, monitor, children, code, outcome)
     finally:
-        if real and monitor.phase not in ('landed', None) and (stop.is_set() or monitor.phase != 'landed'):
-            for _ in range(5):  # a real drone in the air: ask it to land before anything stops
-                monitor.land_pub.publish(Empty())
-                monitor.spin(0.1)
         children.stop()
     summary = report(monitor.series, outcome, code, args, run_dir)
     _print_outcome(outcome, summary, run_dir)
@@ -227,14 +240,22 @@ def _environment_domain() -> int | None:
     return int(value) if value.isdigit() else None
 
 
+def _default_domain(domain_id: int | None) -> bool:
+    """Whether domain_id is only scripts/env.sh's default (the shell had none), not a domain the user chose."""
+    return domain_id is not None and os.environ.get('LANDING_DEFAULT_DOMAIN') == str(domain_id)
+
+
 def _claim_domain(args) -> domains.Claim | None:
     """This run's domain (held until the process exits), printed so that another shell can join; None (and why,
     on stderr) when the one asked for is taken."""
     try:
-        claim = domains.claim(args.domain_id)
+        claim = domains.claim(args.domain_id, yielding=args.domain_yields)
     except domains.DomainInUse as exc:
         print(f'land: {exc}', file=sys.stderr)
         return None
+    if claim.passed_over:
+        print(f'land: ROS domain {args.domain_id}, the default, is in use ({claim.passed_over}): taking a free one',
+              flush=True)
     args.domain_id = claim.domain_id
     print(f'land: ROS domain {claim.domain_id} (to watch from another shell: export ROS_DOMAIN_ID={claim.domain_id})',
           flush=True)
@@ -294,6 +315,7 @@ def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: threading.
         monitor.spin(0.05)
     if not future.result().success:
         return 1, f'landing/start refused: {future.result().message}'
+    monitor.started = True
     started = monitor.now()
     last_print = 0.0
     while True:
@@ -312,6 +334,47 @@ def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: threading.
         if not args.quiet and monitor.now() - last_print > 0.5:
             last_print = monitor.now()
             print(_progress(monitor, started), flush=True)
+
+
+def _bring_down(args, monitor: Monitor, children: ProcessGroup, code: int, outcome: str) -> tuple[int, str]:
+    """After a flight that did not end landed: abort the landing and send the land command every half second
+    until the driver says the drone has landed, at most --land-wait s; (code, outcome), code 4 when that was never
+    heard. A second Ctrl-C or SIGTERM gives up at once."""
+    if not _may_fly(monitor, children):
+        return code, outcome
+    again = threading.Event()
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, lambda *_: again.set())
+    if monitor.abort_client.service_is_ready():
+        monitor.abort_client.call_async(Trigger.Request())
+    print(f'land: {outcome}; landing the drone where it is (Ctrl-C again to stop waiting)', flush=True)
+    began = last_print = time.monotonic()
+    while time.monotonic() - began <= args.land_wait:
+        state = monitor.state_now()
+        if state == 'landed' or not _may_fly(monitor, children):
+            return code, outcome + ('' if code == 130 else ', then landed in place')
+        if again.is_set():
+            break
+        if 'driver' in children.dead():
+            print('land: the driver died: nothing can send the land command', flush=True)
+            break
+        monitor.land_pub.publish(Empty())
+        if time.monotonic() - last_print >= 5.0:
+            last_print = time.monotonic()
+            print(f'land: {last_print - began:4.0f} s: the drone says {state or "nothing (no navdata)"}; '
+                  'sending land', flush=True)
+        monitor.spin(0.5)
+    seen = monitor.state_now() or 'nothing'
+    print(f'land: the drone was never seen landed (it says {seen}): THE DRONE MAY STILL BE FLYING', flush=True)
+    return (130 if code == 130 else 4), f'{outcome}; the drone may still be flying'
+
+
+def _may_fly(monitor: Monitor, children: ProcessGroup) -> bool:
+    """Whether the drone may be in the air: a landing was started and the drone is not heard landed, unless it
+    is the simulated one and that has exited."""
+    if 'sim' in children.children and 'sim' in children.dead():
+        return False
+    return monitor.started and monitor.state_now() != 'landed'
 
 
 def _progress(monitor: Monitor, started: float) -> str:

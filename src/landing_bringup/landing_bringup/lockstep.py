@@ -96,8 +96,9 @@ class Lockstep:
         self.control_period = 1.0 / c['rate']
         self.ekf_period = 1.0 / self.cores.rate
         self.readings = {'estimate': None, 'state': None, 'battery': None, 'altitude': None, 'flow': None,
-                         'heading': None}
-        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': []}
+                         'heading': None, 'imu_at': None}
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': [],
+                       'vision_delay': []}
         self.counters = {'navdata': 0, 'navdata_thinned': 0, 'navdata_rejected': 0, 'frames': 0,
                          'frames_dropped_switching': 0}
         self._video: list[tuple[float, Future]] = []  # (arrival time, its PaVE frames), in capture order
@@ -187,6 +188,8 @@ class Lockstep:
                 if msg is not None:
                     self._vision(self.cores.handle(topic, msg, self.t))
             self.readings['heading'] = None if imu is None else heading_of(imu)
+            if imu is not None:
+                self.readings['imu_at'] = self.t
             self.readings['flow'] = None if velocity is None else flow_of(velocity)
             if sonar is not None:
                 self.readings['altitude'] = altitude_of(sonar)
@@ -236,12 +239,16 @@ class Lockstep:
         msg = odometry_message(odom, cores.inputs.angular, _stamp(self.t), cores.pad_frame, 'base_link')
         self.readings['estimate'] = estimate_from_odometry(msg)
         self.series['odom'].append(odometry_row(self.t, msg))
+        delay = cores.inputs.filter.vision_delay
+        if delay is not None and (not self.series['vision_delay'] or self.t - self.series['vision_delay'][-1][0] >= 1.0):
+            self.series['vision_delay'].append((round(self.t, 3), delay))  # as landing_ekf publishes it, at 1 Hz
 
     def _control(self) -> None:
         r = self.readings
         state = r['state'] if self.drone.connected else 'disconnected'  # as the driver's ardrone/state says
+        age = None if r['imu_at'] is None else self.t - r['imu_at']
         decision = self.controller.step(self.t, r['estimate'], state, r['battery'], r['altitude'], r['flow'],
-                                        r['heading'])
+                                        r['heading'], age)
         for action in decision.actions:
             if action is Action.TAKEOFF:
                 self.drone.takeoff()

@@ -13,7 +13,7 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Log
 from rclpy.parameter import Parameter
 from rclpy.time import Time
-from std_msgs.msg import Empty, String
+from std_msgs.msg import Empty, Float64, String
 from std_srvs.srv import Trigger
 
 EVENT_PREFIXES = ('phase ', 'dropout', 'link ')  # the controller's log lines a report keeps (landing_controller.node)
@@ -28,14 +28,17 @@ class Monitor:
         overrides = [Parameter('use_sim_time', Parameter.Type.BOOL, real_time_factor is not None)]
         self.node = rclpy.create_node('landing_orchestrator', parameter_overrides=overrides)
         self._sim_time = real_time_factor is not None
-        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': []}
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': [],
+                       'vision_delay': []}
         self.state = None
+        self.state_heard = -1e9  # time.monotonic() of the last ardrone/state
+        self.started = False  # landing/start accepted: the drone may be flying from now on
         n = self.node
         # Messages without a header are put at the time their publisher sent them (DDS's source timestamp), not
         # at their arrival: this process may fall a second behind on a busy machine, and a late land command once
         # read as ground contact before it.
         n.create_subscription(String, 'landing/phase', lambda m, info: self._phase(m.data, self._sent_at(info)), 10)
-        n.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'state', m.data), 10)
+        n.create_subscription(String, 'ardrone/state', self._state, 10)
         n.create_subscription(Log, '/rosout', self._log, 100)
         n.create_subscription(Odometry, 'landing/odom', lambda m: self._odometry('odom', m), 10)
         n.create_subscription(Odometry, 'sim/ground_truth', lambda m: self._odometry('truth', m), 10)
@@ -44,7 +47,10 @@ class Monitor:
                               10)
         n.create_subscription(Twist, 'cmd_vel', lambda m, info: self.series['cmd'].append(
             Command(self._sent_at(info), m.linear.x, m.linear.y, m.linear.z, m.angular.z)), 10)
+        n.create_subscription(Float64, 'landing_ekf/vision_delay',
+                              lambda m: self.series['vision_delay'].append((round(self.now(), 3), m.data)), 10)
         self.start_client = n.create_client(Trigger, 'landing/start')
+        self.abort_client = n.create_client(Trigger, 'landing/abort')
         self.land_pub = n.create_publisher(Empty, 'ardrone/land', 10)
         self.t0 = None if self._sim_time else time.monotonic()
 
@@ -56,6 +62,13 @@ class Monitor:
         if self.t0 is None and t > 0.0:
             self.t0 = t
         return 0.0 if self.t0 is None else t - self.t0
+
+    def _state(self, msg: String) -> None:
+        self.state, self.state_heard = msg.data, time.monotonic()
+
+    def state_now(self) -> str | None:
+        """The drone's state as the driver says it now (5 Hz), None when the driver has been silent for a second."""
+        return self.state if time.monotonic() - self.state_heard < 1.0 else None
 
     def _phase(self, phase: str, t: float) -> None:
         if not self.series['phase'] or self.series['phase'][-1].phase != phase:

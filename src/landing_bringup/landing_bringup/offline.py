@@ -3,6 +3,7 @@ wall clock: each message is handled at its recorded receive time, odometry is ta
 clock. The same bag and parameters give the same estimates on every run and under any load. Pure: no rclpy."""
 from __future__ import annotations
 
+from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ from landing_common.parameters import Spec, problems, unknown
 from landing_ekf.inputs import FilterInputs, filter_config, parameter_specs
 
 CAMERA_INFO = '/ardrone/camera_info'
+IMU_LOOKAHEAD = 1.0  # s of the bag an image waits for the IMU to pass its stamp, at most (the IMU may have stopped)
 HANDLED = {IMAGES, CAMERA_INFO, '/ardrone/imu', '/ardrone/velocity', '/ardrone/sonar'}
 
 
@@ -39,11 +41,15 @@ def node_parameters(params_file: str | Path, node: str, specs: list[Spec], **ove
 
 
 class Cores:
-    """aruco_pose's ImageStream and landing_ekf's FilterInputs wired as the graph wires them: each pose is a fix."""
+    """aruco_pose's ImageStream and landing_ekf's FilterInputs wired as the graph wires them: each pose is a fix.
+
+    Every image is analysed, in the bag's order, once the IMU has passed its stamp (or IMU_LOOKAHEAD later), with the
+    IMU sample nearest to it, as the live node waits for it (imu_wait): a starved recorder writes IMU samples after
+    the images of their time, and an image analysed on arrival would get an older sample, or none (a replay of a
+    flight recorded beside a CPU hog lost one of the live fixes so). Nothing is superseded, as the live node's single
+    waiting slot would: the bag holds every frame."""
 
     def __init__(self, params_file: str | Path, pad_file: str):
-        # No image waits for the IMU here: the bag holds every frame, and a starved recorder may have written IMU
-        # samples after the images of their time (a waiting image would then be replaced by the next one).
         aruco = node_parameters(params_file, 'aruco_pose', ARUCO_PARAMETERS, pad_file=pad_file, imu_wait=0.0)
         ekf = node_parameters(params_file, 'landing_ekf', parameter_specs())
         try:
@@ -54,7 +60,12 @@ class Cores:
         self.inputs = FilterInputs(config, ekf['pad_frame'], ekf['max_future'], ekf['use_imu_acceleration'])
         self.pad_frame, self.rate = aruco['pad_frame'], ekf['rate']
         self.attitude_variance, self.attitude_max_age = ekf['attitude_variance'], ekf['attitude_max_age']
+        self._waiting: deque[tuple[float, object]] = deque()  # (received, image) until the IMU passes its stamp
+        self._imu_stamp = -1
 
+    def finish(self, now: float) -> list[tuple]:
+        """The images still waiting for the IMU at the end, analysed with what there is; their poses."""
+        return self._release(now, everything=True)
     def handle(self, topic: str, msg, now: float) -> list[tuple]:
         """Feed one message received at now (s); the poses of the images analysed on it: (stamp in s, x, y, z)."""
         analysed = self.stream.expire(now)
@@ -63,12 +74,26 @@ class Cores:
         elif topic == '/ardrone/imu':
             self.inputs.imu(msg, now)
             analysed += self.stream.imu_sample(msg, now)
+            if msg.orientation_covariance[0] >= 0.0:
+                self._imu_stamp = max(self._imu_stamp, stamp_ns(msg.header))
         elif topic == '/ardrone/velocity':
             self.inputs.velocity(msg, now)
         elif topic == '/ardrone/sonar':
             self.inputs.sonar(msg, now)
         elif topic == IMAGES:
-            analysed += self.stream.offer(msg, now)
+            self._waiting.append((now, msg))
+        return self._fixes(analysed, now) + self._release(now)
+
+    def _release(self, now: float, everything: bool = False) -> list[tuple]:
+        """Analyse the waiting images, in order, whose stamp the IMU has passed or that waited IMU_LOOKAHEAD."""
+        analysed = []
+        while self._waiting and (everything or not self.stream.use_imu or now - self._waiting[0][0] >= IMU_LOOKAHEAD
+                                 or self._imu_stamp >= stamp_ns(self._waiting[0][1].header)):
+            analysed += self.stream.offer(self._waiting.popleft()[1], now)
+        return self._fixes(analysed, now)
+
+    def _fixes(self, analysed: list, now: float) -> list[tuple]:
+        """The poses of the images analysed now, each fused as a fix: (stamp in s, x, y, z)."""
         fixes = []
         for image, handled in analysed:
             if handled is not None and handled[1].pose is not None:
@@ -112,6 +137,9 @@ def rerun(bag: Bag, params_file: str | Path, pad_file: str, origin: int | None =
         for fix in cores.handle(m.topic, decode(m), now):
             series['vision'].append(Fix(fix[0] - origin * 1e-9, *fix[1:]))
             latency['vision'].append(now - fix[0])
+    for fix in cores.finish(now if tick is not None else 0.0):
+        series['vision'].append(Fix(fix[0] - origin * 1e-9, *fix[1:]))
+        latency['vision'].append(now - fix[0])
     series.update(phase=recorded['phase'], truth=recorded['truth'], cmd=recorded['cmd'])
     counters = {'aruco_pose': dict(cores.stream.counters), 'landing_ekf': dict(cores.inputs.counters)}
     return series, latency, counters, (recorded, recorded_latency)

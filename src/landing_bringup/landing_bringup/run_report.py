@@ -53,7 +53,8 @@ def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | 
                'unsafe': unsafe_events(s, error),
                'time_s': None if start is None or end is None else round(end - start, 2),
                'phases': [(round(t, 2), p) for t, p in phases],
-               'events': [(round(t, 2), e) for t, e in s.get('events', [])]}
+               'events': [(round(t, 2), e) for t, e in s.get('events', [])],
+               'vision_delay_s': round(s['vision_delay'][-1][1], 3) if s.get('vision_delay') else None}
     run_dir.mkdir(parents=True, exist_ok=True)
     content = {'summary': summary, 'series': s, 'arguments': vars(args), **(extra or {})}
     (run_dir / 'report.json').write_text(json.dumps(content, default=str))

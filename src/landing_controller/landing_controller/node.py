@@ -37,6 +37,7 @@ class LandingControllerNode(Node):
         self.altitude: float | None = None
         self.flow: np.ndarray | None = None
         self.heading: float | None = None
+        self.imu_at: float | None = None  # when the last ardrone/imu came (the controller's clock)
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', COMMANDER_QOS)
         self.takeoff_pub = self.create_publisher(Empty, 'ardrone/takeoff', COMMANDER_QOS)
         self.land_pub = self.create_publisher(Empty, 'ardrone/land', 10)
@@ -86,6 +87,7 @@ class LandingControllerNode(Node):
     def on_imu(self, msg: Imu) -> None:
         """ardrone/imu: the heading, for the search's dead reckoning."""
         self.heading = heading_of(msg)
+        self.imu_at = self.get_clock().now().nanoseconds * 1e-9
 
     def on_start(self, _request, response):
         """landing/start: begin a landing (refused while one runs)."""
@@ -102,8 +104,9 @@ class LandingControllerNode(Node):
     def tick(self) -> None:
         """One control step: the decision's command, actions and phase published."""
         now = self.get_clock().now().nanoseconds * 1e-9
+        age = None if self.imu_at is None else now - self.imu_at
         decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude, self.flow,
-                                        self.heading)
+                                        self.heading, age)
         for action in decision.actions:
             if action is Action.TAKEOFF:
                 self.takeoff_pub.publish(Empty())

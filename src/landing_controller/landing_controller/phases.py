@@ -229,10 +229,17 @@ class ControllerConfig:
     relocate_timeout: float = param(70.0, 'longest relocation (the front look, the wide look and the front turns '
                                     'at three heights take about 60 s)', unit='s', low=1.0, high=600.0, live=True)
     descend_timeout: float = param(20.0, 'longest descent', unit='s', low=1.0, high=600.0, live=True)
-    touchdown_timeout: float = param(6.0, 'longest touchdown', unit='s', low=0.5, high=60.0, live=True)
+    touchdown_retreat: float = param(0.05, 'farther than this off the pad in the touchdown before the land command '
+                                     '(a link drop left it hovering near the floor, drifting): back to align',
+                                     unit='m', low=0.01, high=1.0, live=True)
+    touchdown_timeout: float = param(6.0, 'longest touchdown: then the land command (again), wherever the height '
+                                     'estimate says the drone is', unit='s', low=0.5, high=60.0, live=True)
     battery_min: float = param(0.15, 'below this battery fraction, land now', low=0.0, high=0.9, live=True)
     geofence: float = param(5.0, 'farther than this from the pad (by the estimate): abort', unit='m', low=0.5,
                             high=100.0, live=True)
+    link_quiet: float = param(0.3, 'no IMU from the drone for this long: hover and decide nothing new until it '
+                              'comes back (navdata comes at 50 Hz: 15 packets in a row lost)', unit='s', low=0.05,
+                              high=5.0, live=True)
     link_loss_time: float = param(5.0, 'a link drop (no navdata) shorter than this is ridden out hovering, then the '
                                   'landing resumes; longer, abort (the failsafe). The firmware hovers 2 s after its '
                                   'last command; in 5 s a hovering drone drifts 15 cm on its flow bias (3 cm/s), '
@@ -287,6 +294,7 @@ FRONT_CAMERA_AHEAD = 0.21  # m: the front camera ahead of base_link (the mountin
 BOTTOM_REACH = 0.45  # m per m of height: the farthest the bottom camera sees to a side (24 degrees, its calibration)
 FRONT_NEAREST = 1.2  # m: the front camera reads the pad no nearer, from any search height (bench_search_view)
 FRONT_READ_BELOW = 0.21  # rad below the horizon where it reads the marker best (10-15 degrees, bench_search_view)
+TOUCHDOWN_BLIND = 2.0  # s without an estimate in the touchdown before it lands blind (a dropped link: caught in 1 s)
 HOLDING = (Phase.ALIGN, Phase.DESCEND, Phase.TOUCHDOWN)  # phases over the pad: guidance keeps its integral between them
 FLYING_ON_ESTIMATE = (Phase.APPROACH, Phase.ALIGN, Phase.RELOCATE, Phase.DESCEND)  # a stale estimate: hover
 
@@ -337,6 +345,7 @@ class LandingController:
         self._sent = HOVER  # the command sent last (its pitch tilts the front view)
         self._relocate_from: np.ndarray | None = None  # where a relocation began, by the estimate (landing_pad)
         self._link_lost_since: float | None = None  # when ardrone/state said disconnected
+        self._stale_since: float | None = None  # when the touchdown last had an estimate
 
     def reconfigure(self, config: ControllerConfig) -> None:
         """Fly on with another config (a parameter changed in flight): the gains take effect at the next step,
@@ -369,9 +378,12 @@ class LandingController:
 
     def step(self, t: float, estimate: Estimate | None, drone_state: str | None,
              battery: float | None = None, altitude: float | None = None,
-             flow_velocity: np.ndarray | None = None, heading: float | None = None) -> Decision:
+             flow_velocity: np.ndarray | None = None, heading: float | None = None,
+             navdata_age: float | None = None) -> Decision:
         """One control tick; altitude is the sonar's (m), flow_velocity the drone's own (body forward and left,
-        m/s) and heading the IMU's yaw (rad, its zero anywhere), all used only while searching (no estimate yet)."""
+        m/s) and heading the IMU's yaw (rad, its zero anywhere), all used only while searching (no estimate yet);
+        navdata_age how long ago the drone's IMU last came (s, None: unknown): longer than link_quiet, the link may
+        be going and nothing new is decided (hover), before the driver calls it lost a second on."""
         self._altitude = altitude
         self._flow = None if flow_velocity is None else np.asarray(flow_velocity, float)[:2]
         self._heading = heading
@@ -383,7 +395,10 @@ class LandingController:
         fresh = None
         if estimate is not None and t - estimate.t <= self.c.estimate_timeout:
             fresh = self._lead(estimate, t)
-        if self._link_down(t, drone_state):  # hover through it: nothing the drone senses reaches us
+        quiet = navdata_age is not None and navdata_age > self.c.link_quiet
+        if self._link_down(t, drone_state, quiet):
+            # Hover through it: nothing the drone senses reaches us, and nothing we decide may reach it (a land
+            # command sent into a dying link would arrive when it comes back, wherever the drone has drifted).
             self._remember(t, np.zeros(2))
             self._sent = self.limiter.step(HOVER, dt)
             return Decision(self._sent, self._actions, self.phase, self.reason, self._events)
@@ -443,34 +458,40 @@ class LandingController:
             s = e
         return Estimate(t, p, v, estimate.yaw, estimate.sigma)
 
-    def _link_down(self, t: float, drone_state: str | None) -> bool:
-        """Whether the link is down and being ridden out now (hover); aborts once it has been down longer than
-        link_loss_time, and resumes the landing when it comes back."""
+    def _link_down(self, t: float, drone_state: str | None, quiet: bool = False) -> bool:
+        """Whether the link is down (the driver says disconnected) or going (no IMU for link_quiet) and being
+        ridden out now (hover); aborts once it has been down longer than link_loss_time, and resumes the landing
+        when it comes back."""
         flying = self.phase not in (Phase.IDLE, Phase.LANDED, Phase.ABORTED)
-        if drone_state == 'disconnected':
+        if drone_state == 'disconnected' or quiet:
             if self._link_lost_since is None:
                 self._link_lost_since = t
                 if flying:
-                    self._events.append(f'link lost in the {self.phase}: hovering, waiting up to '
-                                        f'{self.c.link_loss_time:.0f} s for it')
-            if flying and t - self._link_lost_since > self.c.link_loss_time:
+                    self._events.append(f'link lost in the {self.phase} ({drone_state if not quiet else "no IMU"}): '
+                                        f'hovering, waiting up to {self.c.link_loss_time:.0f} s for it')
+            if flying and drone_state == 'disconnected' and t - self._link_lost_since > self.c.link_loss_time:
                 self._enter(Phase.ABORTED, t, f'drone disconnected for more than {self.c.link_loss_time:.0f} s')
                 return False
             return flying
         if self._link_lost_since is not None:
             gap, self._link_lost_since = t - self._link_lost_since, None
             if flying:
-                self._resume(t, gap)
+                self._resume(t, gap, drone_state)
         return False
 
-    def _resume(self, t: float, gap: float) -> None:
+    def _resume(self, t: float, gap: float, drone_state: str | None) -> None:
         """The link is back after gap s: the phase goes on with its clock set back by the gap, its loss timers
-        started over; a descent, or a touchdown before the land command, first aligns again (the drone hovered
-        blind, and may have drifted off the pad)."""
+        started over. A touchdown the drone is not landing from by itself, or a descent after a second or more,
+        first aligns again: it hovered blind, and near the floor drifts off the pad in a second or two (and the
+        filter, without the IMU, lost where to); a land command that went into the dead link is taken back
+        (take-off: fly on) before it arrives."""
         self._events.append(f'link back after {gap:.1f} s: resuming the {self.phase}')
         self.since += gap
         self._still_since = self._lost_since = self._unseen_since = self._centring_since = None
-        if self.phase == Phase.DESCEND or (self.phase == Phase.TOUCHDOWN and self._land_sent_at is None):
+        hovering = drone_state in ('flying', 'hovering')
+        if (self.phase == Phase.DESCEND and gap >= 1.0) or (self.phase == Phase.TOUCHDOWN and hovering):
+            if self._land_sent_at is not None:
+                self._actions.append(Action.TAKEOFF)
             self._enter(Phase.ALIGN, t, f'link back after {gap:.1f} s: align again before going down')
 
     def _failure(self, drone_state: str | None, battery: float | None) -> str | None:
@@ -762,7 +783,16 @@ class LandingController:
         if drone_state == 'landed':
             self._enter(Phase.LANDED, t, 'the drone reports landed')
             return HOVER
-        if self._land_sent_at is None and (est is None or self._height_ahead(est) < self.c.land_height):
+        if est is None and self._land_sent_at is None:  # no estimate: hover (a dropped link is caught a second
+            self._stale_since = self._stale_since or t  # later), and land if it stays gone (the filter is)
+            if t - self._stale_since < TOUCHDOWN_BLIND:
+                return HOVER
+        self._stale_since = None
+        off = 0.0 if est is None else float(np.linalg.norm(est.position[:2]))
+        if self._land_sent_at is None and off > self.c.touchdown_retreat:  # pushed off the pad on the way down
+            return self._retry(t, f'{100 * off:.0f} cm off the pad in the touchdown')  # (a link drop): align again
+        overdue = t - self.since > self.c.touchdown_timeout  # the floor stopped a descent the height missed
+        if self._land_sent_at is None and (est is None or overdue or self._height_ahead(est) < self.c.land_height):
             self._actions.append(Action.LAND)
             self._land_sent_at = t
         if self._land_sent_at is None:  # the hold point's view offset shrinks to nothing on the way down

@@ -168,6 +168,12 @@ class LandingFilter:
         """Whether the filter has started (on two fixes that agree)."""
         return self.t is not None
 
+    @property
+    def vision_delay(self) -> float | None:
+        """How late the images are stamped after their capture, as the filter estimates it now (s); None before it
+        has started."""
+        return float(self.ekf.x[model.D]) if self.initialised else None
+
     # Inputs -------------------------------------------------------------------------------------------------------
 
     def add_imu(self, sample: ImuSample) -> str:

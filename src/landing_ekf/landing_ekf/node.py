@@ -17,6 +17,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, Range
+from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
@@ -43,6 +44,7 @@ class LandingEkfNode(Node):
         self.odom_pub = self.create_publisher(Odometry, 'landing/odom', 10)
         self.tf_pub = self.create_publisher(TFMessage, '/tf', 100)  # tf2's broadcaster QoS
         self.path_pub = self.create_publisher(Path, 'landing/path', 1)
+        self.delay_pub = self.create_publisher(Float64, 'landing_ekf/vision_delay', 10)
         self.path = FlownPath()
         self.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', self.on_vision, 10)
         # Best effort as the driver publishes, 0.2 s of navdata deep (at the driver's 50 Hz): while a late fix
@@ -55,6 +57,7 @@ class LandingEkfNode(Node):
         self.create_service(Trigger, 'landing_ekf/reset', self.on_reset)
         self.create_timer(1.0 / p['rate'], self.publish)
         self.create_timer(5.0, lambda: self.get_logger().info(f'counters: {self.all_counters()}'))
+        self.create_timer(1.0, self.publish_delay)
         # A replayed bag that loops sends the clock back: the history no longer applies.
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(seconds=-1.0), on_clock_change=True),
@@ -134,6 +137,14 @@ class LandingEkfNode(Node):
         self.tf_pub.publish(TFMessage(transforms=[odometry_transform(msg)]))
         if self.path.add(msg) and self.path.kept % PATH_EVERY == 1 and self.path_pub.get_subscription_count():
             self.path_pub.publish(self.path.message())
+
+
+    def publish_delay(self) -> None:
+        """landing_ekf/vision_delay at 1 Hz: how late the filter finds the images stamped (the link's latency less
+        the 75 ms the driver assumes), once it has started."""
+        delay = self.filter.vision_delay
+        if delay is not None:
+            self.delay_pub.publish(Float64(data=delay))
 
 
 def main(args=None, stop=None) -> int:
