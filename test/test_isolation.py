@@ -100,3 +100,28 @@ def test_a_stranger_on_the_domain_neither_flies_the_drone_nor_gets_a_second_grap
     assert summary['landing_error_m'] < 0.05 and summary['unsafe'] == [], summary
     driver_log = next((tmp_path / 'run').glob('land-*/driver.log')).read_text()
     assert 'cmd_vel: ignoring a publisher that is not the commander' in driver_log, driver_log[-2000:]
+
+
+def test_only_the_default_domain_of_env_sh_gives_way_to_a_free_one(tmp_path):
+    """A domain another run holds: scripts/env.sh's default (LANDING_DEFAULT_DOMAIN beside it) gives way to a free
+    one, said and printed; the same domain chosen by the user is refused with the reason. (A replay of a bag that is
+    not there: the domain is claimed before the bag is opened, and nothing else starts.)"""
+    from landing_bringup import domains
+    held = domains.claim(None, look_time=0.3)
+    try:
+        answers = {}
+        for default in (True, False):
+            env = dict(os.environ, ROS_DOMAIN_ID=str(held.domain_id))
+            if default:
+                env['LANDING_DEFAULT_DOMAIN'] = str(held.domain_id)
+            answers[default] = subprocess.run(
+                [installed('landing_bringup', 'land'), '--replay', str(tmp_path / 'no_bag'), '--runs-dir',
+                 str(tmp_path)], capture_output=True, text=True, timeout=120, cwd=WORKSPACE, env=env)
+    finally:
+        held.release()
+    given_way, refused = answers[True], answers[False]
+    said = given_way.stdout + given_way.stderr
+    assert f'ROS domain {held.domain_id}, the default, is in use' in said and 'taking a free one' in said, said
+    taken = int(re.search(r'land: ROS domain (\d+) \(to watch', said).group(1))
+    assert taken != held.domain_id and given_way.returncode == 2 and 'no_bag' in said
+    assert refused.returncode == 2 and f'ROS domain {held.domain_id} is in use' in refused.stderr, refused.stderr

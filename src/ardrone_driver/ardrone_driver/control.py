@@ -5,8 +5,8 @@ Safety rules: a command older than the timeout becomes hover (PCMD flag 0), and 
 is silent and until a movement command newer than its return arrives: nothing stale is flown on reconnect. REF
 follows what was asked (take off, land); on start REF waits for the drone's own state and adopts it, and when navdata
 comes back after a gap a take-off wish yields to a drone that has landed meanwhile: neither a landing nor a take-off
-is ever sent that nobody asked for, and a land asked stands across the gap. Emergency is toggled only on request, by sending
-bit 8 until the drone's emergency bit flips (or a second passes).
+is ever sent that nobody asked for, and a land asked stands across the gap. Emergency is toggled only on request, by
+sending bit 8 until the drone's emergency bit flips (or a second passes).
 """
 from __future__ import annotations
 

@@ -4,7 +4,8 @@ navdata_source.py, video_source.py), as the driver's has (at_commands.py, navdat
 
 - AT commands on UDP (at_port): the sequence rule (a command whose number is not above the last is ignored; 1
   restarts), REF (take off, land, emergency toggle), PCMD into the motion model, FTRIM, COMWDG, CONFIG with the ACK
-  bit and multiconfig sessions, CTRL 5; a movement command flown for 0.5 s, and the 2 s link watchdog (COM_WATCHDOG bit).
+  bit and multiconfig sessions, CTRL 5; a movement command flown for 0.5 s, and the 2 s link watchdog
+  (COM_WATCHDOG bit).
 - Navdata on UDP (navdata_port): after the wake-up packet, bootstrap packets until general:navdata_demo is set,
   then demo (15 Hz) or full (200 Hz) packets with a correct checksum, to the address the wake-up came from.
 - Video on TCP (video_port): PaVE + H.264 (libx264 through PyAV) from a frame source, delayed by the configured

@@ -1,7 +1,7 @@
 """Simulator scenarios (config/sim/*.yaml): where the drone starts, the pad, the room (wind and gusts), the sensors as
 they are on the drone (noise, biases, losses, latency), the camera (blur, gain, bitrate) and scheduled disturbances
-(gusts, marker occlusions, navdata dropouts, link drops, video stalls: disturbances.py). An unknown key is an error that names it.
-docs/simulator.md gives each key's unit, its default and where its value comes from."""
+(gusts, marker occlusions, navdata dropouts, link drops, video stalls: disturbances.py). An unknown key is an error
+that names it. docs/simulator.md gives each key's unit, its default and where its value comes from."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields

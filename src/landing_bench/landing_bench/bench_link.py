@@ -14,8 +14,10 @@ import time
 from collections import Counter
 from pathlib import Path
 
+from landing_common.reports import print_and_write
+
 from .bench_sim import PAPER, trial
-from .campaign import Campaign, report, summarise
+from .campaign import Campaign, report_table, summarise, write_plots
 
 # Where each phase is flown from the paper's start: the approach from 2.75 m to the switch at 0.9 m, the align over
 # the pad at 0.75 m, the descent from there to the cut-off height (base_link 0.34 m), the touchdown below it (a drop's
@@ -68,10 +70,20 @@ def main(argv=None) -> int:
                 sets[key] = summarise(trials[key])
                 sets[key]['dropped_in'] = dict(Counter(str(phase_at(t.get('phases') or [], t.get('link_dropped_at')))
                                                        for t in trials[key]))
-    report(sets, trials, out, PAPER, vars(args), workers, time.perf_counter() - start)
-    for key, r in sets.items():
-        print(f'{key}: the link went in {r["dropped_in"]}')
+    data = {'sets': sets, 'trials': trials, 'paper': PAPER, 'arguments': vars(args), 'workers': workers,
+            'seconds': time.perf_counter() - start}
+    print_and_write(data, table, out)
+    write_plots(sets, trials, out.parent / (out.stem + '_plots'), PAPER)
     return 0
+
+
+def table(data: dict) -> str:
+    """The campaign's table, and in which phase the controller was when each set's link went."""
+    lines = [report_table(data)]
+    for key, r in data['sets'].items():
+        where = ', '.join(f'{phase} ({count})' for phase, count in r['dropped_in'].items())
+        lines.append(f'{key}: the link went in the {where}')
+    return '\n'.join(lines)
 
 
 if __name__ == '__main__':

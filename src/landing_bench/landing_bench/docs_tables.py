@@ -30,6 +30,7 @@ TABLES = {
     'bench_ekf': 'landing_bench.bench_ekf:table',
     'bench_landing': 'landing_bench.campaign:report_table',
     'bench_sim': 'landing_bench.campaign:report_table',
+    'bench_link': 'landing_bench.bench_link:table',
     'bench_replay': 'landing_bench.bench_replay:table',
     'bench_search_view': 'landing_bench.bench_search_view:table',
     'bench_blur': 'landing_bench.bench_blur:table',

@@ -239,9 +239,9 @@ class Lockstep:
         msg = odometry_message(odom, cores.inputs.angular, _stamp(self.t), cores.pad_frame, 'base_link')
         self.readings['estimate'] = estimate_from_odometry(msg)
         self.series['odom'].append(odometry_row(self.t, msg))
-        delay = cores.inputs.filter.vision_delay
-        if delay is not None and (not self.series['vision_delay'] or self.t - self.series['vision_delay'][-1][0] >= 1.0):
-            self.series['vision_delay'].append((round(self.t, 3), delay))  # as landing_ekf publishes it, at 1 Hz
+        delay, delays = cores.inputs.filter.vision_delay, self.series['vision_delay']
+        if delay is not None and (not delays or self.t - delays[-1][0] >= 1.0):  # as landing_ekf publishes it, 1 Hz
+            delays.append((round(self.t, 3), delay))
 
     def _control(self) -> None:
         r = self.readings

@@ -21,6 +21,19 @@ def test_two_claims_get_two_domains_and_a_held_one_is_refused():
     domains.claim(first.domain_id, look_time=0.3).release()  # released: free again
 
 
+def test_the_default_domain_gives_way_to_a_free_one_and_says_why():
+    """scripts/env.sh's 42 is a default, not a choice: a second run finds it held and takes a free domain."""
+    held = domains.claim(None, look_time=0.3)
+    try:
+        other = domains.claim(held.domain_id, look_time=0.3, yielding=True)
+        try:
+            assert other.domain_id != held.domain_id and 'another landing run holds it' in other.passed_over
+        finally:
+            other.release()
+    finally:
+        held.release()
+
+
 def test_a_domain_with_a_landing_node_on_it_is_refused_by_name():
     domain_id = 1 + (os.getpid() * 13) % 100
     context = rclpy.Context()
