@@ -107,7 +107,9 @@ def _check_what_a_viewer_needs(path):
         ('base_link', 'ardrone_front_optical'), ('base_link', 'ardrone_bottom_optical')}
     (pad,) = got['/aruco_pose/pad_markers']
     assert [m.text for m in pad.markers if m.text] == ['42']
-    assert abs(len(got['/tf']) - len(got['/landing/odom'])) <= 2
+    # Each odometry has its transform; a recorder starved beside two CPU burners lost 3 of 576 more of one than
+    # of the other: 1 in 100 of either may go.
+    assert abs(len(got['/tf']) - len(got['/landing/odom'])) <= max(2, 0.01 * len(got['/landing/odom']))
     last = got['/tf'][-1].transforms[0]
     assert (last.header.frame_id, last.child_frame_id) == ('landing_pad', 'base_link')
     assert abs(last.transform.translation.z) < 0.2  # landed

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from conftest import WORKSPACE, installed
+from landing_common.testing import wait_until
 from test_landing_e2e import _children
 
 INDOOR = (Path(WORKSPACE) / 'config' / 'sim' / 'indoor.yaml').read_text()
@@ -85,9 +86,7 @@ def test_a_second_ctrl_c_stops_waiting_for_the_landing_at_once(tmp_path, domain_
             if ' approach ' in line or ' align ' in line:
                 break
         log = next(tmp_path.glob('land-*')) / 'landing_controller.log'
-        deadline = time.monotonic() + 60
-        while 'link lost' not in (log.read_text() if log.exists() else '') and time.monotonic() < deadline:
-            time.sleep(0.2)  # polling a file another process writes: nothing to wait on
+        assert wait_until(lambda: 'link lost' in (log.read_text() if log.exists() else ''), 60.0, poll=0.2)
         land.send_signal(signal.SIGINT)
         for line in land.stdout:
             seen.append(line)
