@@ -383,6 +383,8 @@ def _progress(monitor: Monitor, started: float) -> str:
     if source:
         at = source[-1]
         where = f' {math.hypot(at.x, at.y):5.2f} m from the pad at {at.z:4.2f} m'
+    if monitor.state == 'disconnected':
+        where += '  (link lost: no navdata, the drone hovers by itself)'
     return f'{monitor.now() - started:5.1f} s {monitor.phase or "-":10}{where}'
 
 
