@@ -41,10 +41,11 @@
 - aborted: from anywhere, by request or by failure (timeout, too many retries, drone in emergency, the link down
   longer than `link_loss_time`, battery low); the failsafe lands in place or hovers.
 
-A link drop (ardrone/state `disconnected`: the driver hears no navdata) is ridden out: the controller hovers (so do the
-drone's firmware when commands stop reaching it and the driver when they come back) for up to `link_loss_time`; when
-the link is back the landing resumes from where the drone is, the phase's clock not counting the drop; a descent (or
-a touchdown before its land command) goes back to align first, to find the marker again from the approach height.
+A link drop (no IMU for `link_quiet`, or ardrone/state `disconnected`: the driver hears no navdata) is ridden out:
+the controller hovers and decides nothing new (so do the drone's firmware when commands stop reaching it and the
+driver when they come back) for up to `link_loss_time`; when the link is back the landing resumes from where the
+drone is, the phase's clock not counting the drop; a descent after a second or more, or a touchdown whose drone is
+still flying, goes back to align first, to find the marker again from the approach height.
 
 Loss handling: no estimate for `estimate_timeout` -> hover; marker lost (covariance above `lost_sigma`) during align
 or descend -> hold `lost_hold` s, then relocate or align again; a dropout in the approach that outlasts
@@ -344,8 +345,8 @@ class LandingController:
         self._asked: deque[tuple[float, np.ndarray]] = deque()  # (t, horizontal acceleration asked for), pad frame
         self._sent = HOVER  # the command sent last (its pitch tilts the front view)
         self._relocate_from: np.ndarray | None = None  # where a relocation began, by the estimate (landing_pad)
-        self._link_lost_since: float | None = None  # when ardrone/state said disconnected
-        self._stale_since: float | None = None  # when the touchdown last had an estimate
+        self._link_lost_since: float | None = None  # when the IMU went quiet or ardrone/state said disconnected
+        self._stale_since: float | None = None  # when the touchdown's estimate went missing
 
     def reconfigure(self, config: ControllerConfig) -> None:
         """Fly on with another config (a parameter changed in flight): the gains take effect at the next step,
