@@ -70,7 +70,7 @@ landing_ekf:
     velocity_min_interval: 0.02   # s: fuse the 200 Hz flow velocity at most at 50 Hz
     sonar_min_interval: 0.04      # s: the sonar measures at 25 Hz
     vision_delay: 0.06            # s: images are stamped 0-125 ms late (latency 75-200 ms, the driver assumes 75)
-    vision_delay_sigma: 0.1       # s; lag.py measures the delay from there (0.1-0.4 s latency: 0.025-0.325)
+    vision_delay_sigma: 0.04      # s; the filter estimates the delay from there
     delay_noise: 0.002            # s/sqrt(s)
     gate_probability: 0.95        # Mahalanobis gate (chi-square)
     max_rejections: 5             # then accept anyway: a real jump is not locked out

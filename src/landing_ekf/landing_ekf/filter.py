@@ -29,7 +29,6 @@ from scipy.stats import chi2
 from landing_common.parameters import param
 
 from . import model
-from .lag import LagEstimator
 from .model import N, O, Attitude
 
 
@@ -60,11 +59,9 @@ class FilterConfig:
                                          'correlate)', unit='s', low=0.0, high=1.0, live=True)
     sonar_min_interval: float = param(0.04, 'the sonar is fused at most this often (it measures at 25 Hz, whatever '
                                       'rate navdata repeats it at)', unit='s', low=0.0, high=1.0, live=True)
-    vision_delay: float = param(0.06, 'prior of how late images are stamped after their capture, which lag.py '
-                                'measures from there (0-125 ms on a good link: latency 75-200 ms, 75 assumed)',
-                                unit='s', low=0.0, high=1.0)
-    vision_delay_sigma: float = param(0.1, "the prior's uncertainty (wide enough for 0.4 s of latency)", unit='s',
-                                      low=1e-4, high=1.0)
+    vision_delay: float = param(0.06, 'initial guess of how late images are stamped after their capture (stamps '
+                                '0-125 ms late: latency 75-200 ms, 75 assumed)', unit='s', low=0.0, high=1.0)
+    vision_delay_sigma: float = param(0.04, "the initial guess's uncertainty", unit='s', low=1e-4, high=1.0)
     delay_noise: float = param(0.002, 'random walk of the vision delay', unit='s/sqrt(s)', low=0.0, high=1.0,
                                live=True)
     gate_probability: float = param(0.95, 'chi-square probability of the Mahalanobis gate', low=0.5, high=0.99999,
@@ -143,7 +140,6 @@ class LandingFilter:
         self._gates = {dim: chi2.ppf(config.gate_probability, dim) for dim in (1, 2, 3, 4)}
         self._imu_t: list[float] = []
         self._imu: list[ImuSample] = []
-        self._lag = LagEstimator(config.vision_delay, config.vision_delay_sigma)
         self.reset()
 
     def reset(self) -> None:
@@ -160,7 +156,6 @@ class LandingFilter:
         self._kept: list[_Entry] = []     # flow and sonar since that fix
         self._imu_t.clear()
         self._imu.clear()
-        self._lag.reset()
 
     def reconfigure(self, config: FilterConfig) -> None:
         """Go on with other noise terms and gates (a parameter changed in flight): they apply from the next
@@ -204,12 +199,7 @@ class LandingFilter:
         R = np.asarray(covariance, float)
         fix = _Entry(t, self._next(), 'vision', np.array([*position, yaw], float), R)
         if self.initialised:
-            result = self._add(fix)
-            if result == 'vision_forced':  # the pad moved: the window's fixes before it no longer fit
-                self._lag.drop_window()
-            else:  # also a rejected one: a wrong delay is what gets fixes rejected (lag.py drops the outliers)
-                self._measure_delay(fix)
-            return result
+            return self._add(fix)
         if len(self._observed(fix)[0]) < 4:  # the yaw offset is vision's yaw less the IMU's: not without the IMU
             return self._count('vision_without_imu')
         first, self._first_fix = self._first_fix, fix
@@ -245,10 +235,7 @@ class LandingFilter:
         if t - self._last_velocity_t < self.config.velocity_min_interval:
             return self._count('velocity_thinned')
         self._last_velocity_t = t
-        entry = _Entry(t, self._next(), 'velocity', np.asarray(body_velocity, float), None)
-        if self.initialised:
-            self._lag.add_flow(t, entry.z[:2])
-        return self._add_or_keep(entry)
+        return self._add_or_keep(_Entry(t, self._next(), 'velocity', np.asarray(body_velocity, float), None))
 
     def add_sonar(self, t: float, distance: float) -> str:
         """A sonar height at t: fused, or why not."""
@@ -260,28 +247,6 @@ class LandingFilter:
             return self._count('sonar_thinned')
         self._last_sonar_t = t
         return self._add_or_keep(_Entry(t, self._next(), 'sonar', np.array([distance]), None))
-
-    def _flow_in_pad(self, times: np.ndarray, heading: np.ndarray) -> np.ndarray | None:
-        """Flow velocities (heading frame) for the lag measurement, corrected by the bias and scale estimated now and
-        turned into landing_pad by the attitude nearest each (the newest before it when the IMU is late); None if
-        one has no attitude."""
-        x = self.ekf.x
-        out = (heading - x[model.B]) / (1.0 + x[model.S])
-        for k, t in enumerate(times):
-            att = self._latest_attitude(float(t))
-            if att is None:
-                return None
-            c, s = math.cos(att.yaw + x[O]), math.sin(att.yaw + x[O])
-            out[k] = (c * out[k, 0] - s * out[k, 1], s * out[k, 0] + c * out[k, 1])
-        return out
-
-    def _measure_delay(self, fix: _Entry) -> None:
-        """Give the fix to the lag measurement (lag.py); when a window completes, the delay it now measures is the
-        filter's from this time on (d changes slowly: when within the window it was measured does not matter)."""
-        measured = self._lag.add_fix(fix.t, fix.z[:2], np.diag(fix.R)[:2], self._flow_in_pad)
-        if measured is not None:
-            self._add(_Entry(self.t, self._next(), 'delay', np.array([measured.delay]),
-                             np.array([[measured.sigma ** 2]])))
 
     def _add_or_keep(self, entry: _Entry) -> str:
         """Fused, or, while a first fix waits for a second to agree with it, kept to be fused once they do."""
@@ -404,9 +369,6 @@ class LandingFilter:
         self._predict_to(entry.t)
         # The flow is turned by the IMU's yaw and the sonar by its tilt (a zero attitude would turn the flow by the
         # offset alone); when the IMU is late, by the newest attitude it gave.
-        if entry.kind == 'delay':
-            self._set_delay(entry.z[0], entry.R[0, 0])
-            return self._tally('delay_measured', first)
         att = None if entry.kind == 'vision' else self._latest_attitude(entry.t)
         if att is None and entry.kind != 'vision':
             return self._tally(f'{entry.kind}_without_imu', first)
@@ -417,8 +379,6 @@ class LandingFilter:
         y = z - h
         if entry.kind == 'vision' and len(y) == 4:
             y[3] = model.wrap(y[3])
-        if entry.kind == 'vision':
-            R = self._with_delay_uncertainty(R)
         if first:
             entry.decision = self._gate(entry.kind, y, H, R)
         if entry.decision == 'reject':
@@ -432,22 +392,6 @@ class LandingFilter:
             self.ekf.P = self.ekf.P + Hp @ np.outer(y, y) @ Hp.T
         self._update(y, H, R)
         return self._tally(f'{entry.kind}_fused', first)
-
-    def _set_delay(self, delay: float, variance: float) -> None:
-        """d and its variance from the lag measurement; d stays uncorrelated with the rest (vision does not update
-        it: it only weighs its fixes by it)."""
-        self.ekf.x[model.D] = delay
-        self.ekf.P[model.D, :] = 0.0
-        self.ekf.P[:, model.D] = 0.0
-        self.ekf.P[model.D, model.D] = variance
-
-    def _with_delay_uncertainty(self, R: np.ndarray) -> np.ndarray:
-        """A fix's noise with the delay's uncertainty added (a fix d late is v d off): d is a considered
-        parameter, as in a Schmidt-Kalman filter, not a state the fixes correct."""
-        v = self.ekf.x[model.V]
-        R = R.copy()
-        R[0:3, 0:3] += self.ekf.P[model.D, model.D] * np.outer(v, v)
-        return R
 
     def _tally(self, what: str, first: bool) -> str:
         """Count an outcome once: a measurement fused again after a late one is not a new measurement."""
@@ -503,7 +447,6 @@ class LandingFilter:
         x = self.ekf.x
         if kind == 'vision':
             h, H = model.vision_model(x)
-            H[:, model.D] = 0.0  # the delay is considered, not corrected, by the fixes (_with_delay_uncertainty)
             return h[:n], H[:n]
         if kind == 'velocity':
             return model.velocity_model(x, att)

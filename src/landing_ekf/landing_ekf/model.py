@@ -12,8 +12,7 @@ Prediction over dt: the IMU's specific force f, turned into landing_pad by roll,
 is the acceleration a (held over dt): p += v dt + a dt^2 / 2, v += a dt; o, b, d and s are random walks. Without an
 accelerometer a = 0 and the velocity noise is larger (constant velocity).
 
-Measurements: vision gives p - v d (where the drone was d before the stamp; d is measured by lag.py and only
-considered by the filter, which zeroes the fixes' Jacobian in d) and the pad yaw, i.e.
+Measurements: vision gives p - v d (where the drone was d before the stamp) and the pad yaw, i.e.
 o = yaw_vision - yaw_imu; the flow velocity is (1 + s) Rz^T v + (b, 0) horizontally (Rz^T v vertically) in
 the heading frame, Rz = Rz(yaw_imu + o) (the drone levels its velocity estimate); the sonar sees
 p_z / (cos roll cos pitch) over a flat floor.
@@ -122,4 +121,3 @@ def vision_model(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     H[0:3, D] = -x[V]
     H[3, O] = 1.0
     return np.array([*(x[P] - x[V] * x[D]), x[O]]), H
-

@@ -67,9 +67,8 @@ def test_outliers_are_rejected_and_a_real_jump_is_followed():
     a, err = _errors(run(estimator, trajectory, sensor_events(trajectory, 12.0, config, seed=3)))
     clean, _ = _errors(run(FilterEstimator(), trajectory, sensor_events(trajectory, 12.0, SensorConfig(), seed=3)))
     assert estimator.filter.counters['vision_rejected'] >= 2
-    assert np.array_equal(a['t'], clean['t'])                 # the 0.7 m outliers never moved the estimate
-    # beyond what one fix fewer in a lag window does (lag.py: at 0.3 m/s its delay is uncertain by 0.05 s)
-    assert np.abs(a['position'] - clean['position'])[a['t'] > 1.0].max() < 0.03
+    assert np.array_equal(a['t'], clean['t'])                 # the 0.7 m outliers never moved the estimate:
+    assert np.abs(a['position'] - clean['position'])[a['t'] > 1.0].max() < 0.01  # as if they were good fixes
     assert err[a['t'] > 1.0].max() < 0.06
 
     jumped = FilterEstimator(FilterConfig(max_rejections=3))
@@ -199,9 +198,7 @@ def test_imu_samples_that_arrive_late_are_merged_in_stamp_order():
     assert late.filter.counters['imu_late'] > 100
     assert {k: v for k, v in late.filter.counters.items() if k != 'imu_late'} == dict(in_order.filter.counters)
     ours, theirs = late.filter.estimate(10.5), in_order.filter.estimate(10.5)
-    # the same but for the lag measurement (lag.py), which turns a window's flow by the attitudes at hand when the
-    # window completes: a sample still to come is replaced by its neighbour
-    assert np.max(np.abs(ours.x - theirs.x)) < 1e-5 and np.max(np.abs(ours.P - theirs.P)) < 1e-5
+    assert np.max(np.abs(ours.x - theirs.x)) < 1e-9 and np.max(np.abs(ours.P - theirs.P)) < 1e-9
 
 
 def test_a_late_imu_sample_that_no_step_would_have_used_changes_nothing():
