@@ -12,7 +12,7 @@ import numpy as np
 from .camera import CameraModel
 from .detector import Detection, MarkerDetector
 from .pad import Pad
-from .pose import CameraPose, SolverConfig, skew, solve
+from .pose import CameraPose, SolverConfig, seen_up, skew, solve
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,7 @@ class FrameResult:
     detection: Detection
     pose: DronePose | None
     stats: dict = field(default_factory=dict)
+    tilt: tuple[np.ndarray, float] | None = None  # the world's up in base_link as the image shows it, its sigma (rad)
 
 
 def up_in_camera(q_xyzw, R_base_camera: np.ndarray) -> np.ndarray | None:
@@ -56,6 +57,7 @@ class PadPoseEstimator:
         self.detector = MarkerDetector(pad.dictionary, refinement, tracking,
                                        wanted_ids=[m.id for m in pad.markers], **tracking_options)
         self._last_R: np.ndarray | None = None
+        self.last_up: tuple[np.ndarray, float] | None = None
 
     def reset(self) -> None:
         """Forget the tracked marker and the last rotation (a new stream)."""
@@ -75,6 +77,8 @@ class PadPoseEstimator:
         lone = markers[0] if len(markers) == 1 else None
         pose = solve(obj, pixels, camera.K, camera.D, self.solver, lone, up, self._last_R, level_up)
         self._last_R = None if pose is None else pose.R
+        self.last_up = None if pose is None else seen_up(pose, obj, pixels, camera.K, camera.D, self.solver,
+                                                         up is not None)
         return detection, pose
 
     def process(self, gray: np.ndarray, camera: CameraModel, T_base_camera: np.ndarray,
@@ -87,7 +91,9 @@ class PadPoseEstimator:
         detection, cam = self.camera_pose(gray, camera, up, level_up)
         if cam is None:
             return FrameResult(detection, None)
-        return FrameResult(detection, drone_pose(cam, T_base_camera, tuple(int(i) for i in detection.ids)))
+        seen, sigma = self.last_up
+        return FrameResult(detection, drone_pose(cam, T_base_camera, tuple(int(i) for i in detection.ids)),
+                           tilt=(T_base_camera[:3, :3] @ seen, sigma))
 
 
 def drone_pose(cam: CameraPose, T_base_camera: np.ndarray, ids: tuple[int, ...]) -> DronePose:

@@ -12,6 +12,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image, Imu
+from std_msgs.msg import Float64MultiArray
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
@@ -37,6 +38,7 @@ class ArucoPoseNode(Node):
         self.pad_frame = p['pad_frame']
         self.pose_pub = self.create_publisher(PoseStamped, 'aruco_pose/pose', 10)
         self.cov_pub = self.create_publisher(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', 10)
+        self.delay_pub = self.create_publisher(Float64MultiArray, 'aruco_pose/vision_delay', 10)
         self.debug_pub = self.create_publisher(Image, 'aruco_pose/debug_image', 1)
         self.create_subscription(CameraInfo, 'ardrone/camera_info', self.on_camera_info, qos_profile_sensor_data)
         # Only the newest image: on a busy machine a queue of them would hand the filter fixes ever further behind.
@@ -93,7 +95,11 @@ class ArucoPoseNode(Node):
         self._publish_all(self.stream.offer(msg, self._now()))
 
     def _publish_all(self, analysed: list) -> None:
-        """Publish the poses of the images the stream analysed (and their debug images, if anyone listens)."""
+        """Publish the poses of the images the stream analysed (and their debug images, if anyone listens), and the
+        vision delay when a window of them measured it."""
+        delay = self.stream.take_delay()
+        if delay is not None:
+            self.delay_pub.publish(Float64MultiArray(data=[float(delay.delay), float(delay.sigma)]))
         for msg, handled in analysed:
             if handled is None:
                 continue

@@ -196,3 +196,14 @@ def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
 
 def _angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
     return float(np.arccos(np.clip((np.trace(Ra @ Rb.T) - 1.0) / 2.0, -1.0, 1.0)))
+
+
+def seen_up(pose: CameraPose, obj: np.ndarray, pixels: np.ndarray, K: np.ndarray, D: np.ndarray,
+            config: SolverConfig, with_imu: bool) -> tuple[np.ndarray, float]:
+    """The world's up in the optical frame as the image alone shows it (the pad lies flat), and its standard
+    deviation (rad): the pose refined without the attitude prior, if it had one."""
+    if with_imu:
+        pose = refine(pose.R, pose.t, obj, undistort(pixels, K, D), float(np.sqrt(K[0, 0] * K[1, 1])), config, None)
+    up = pose.R[:, 2]
+    S = skew(up)  # R <- exp(w) R turns up by w x up
+    return up, float(np.sqrt(max(np.trace(S @ pose.cov[:3, :3] @ S.T) / 2.0, 0.0)))

@@ -12,6 +12,7 @@ import numpy as np
 from landing_common.parameters import Spec, param, problems, specs_of
 
 from .camera import CameraModel
+from .delay import DelayEstimate, TiltDelay
 from .detector import REFINEMENTS
 from .estimator import FrameResult, PadPoseEstimator
 from .frames import BOTTOM_CAMERA_MOUNT, FRONT_CAMERA_MOUNT, transform
@@ -89,6 +90,8 @@ class ImageStream:
         self._active_frame: str | None = None
         self._held: tuple | None = None     # (image, when it (or the image it replaced) began waiting, s)
         self._imu_heard: float | None = None
+        self.delay = TiltDelay()  # how late images are stamped: their IMU sample is taken that much before the stamp
+        self._delay_update: DelayEstimate | None = None
 
     @classmethod
     def from_parameters(cls, p: dict, warn: Callable[[str, str], None] = lambda key, text: None) -> ImageStream:
@@ -128,6 +131,7 @@ class ImageStream:
             return []  # REP-145: no orientation estimate
         q = msg.orientation
         self.imu.append((stamp_ns(msg.header), (q.x, q.y, q.z, q.w)))
+        self.delay.add_imu(stamp_ns(msg.header) * 1e-9, (q.x, q.y, q.z, q.w))
         self._imu_heard = now
         if self._held is not None and self.imu[-1][0] >= stamp_ns(self._held[0].header):
             return self._release()
@@ -157,6 +161,11 @@ class ImageStream:
             released += self.expire(now)
             return released
         return released + [(msg, self._analyse(msg))]
+
+    def take_delay(self) -> DelayEstimate | None:
+        """The delay measured since the last call (delay.py), once; None if no window has completed since."""
+        update, self._delay_update = self._delay_update, None
+        return update
 
     def expire(self, now: float) -> list:
         """The held image, analysed with what IMU there is, once it has waited imu_wait; else nothing."""
@@ -203,12 +212,18 @@ class ImageStream:
             camera = sized
         if frame != self._active_frame:
             self.estimator.reset()
+            self.delay.break_window()  # the link's latency stays; the new camera's views start a window
             self._active_frame = frame
         result = self.estimator.process(gray, camera, self.mounts[frame], self._imu_at(stamp_ns(msg.header)))
         if len(result.detection):
             self.counters['detected'] += 1
         if result.pose is not None:
             self.counters['poses'] += 1
+            measured = self.delay.add_view(stamp_ns(msg.header) * 1e-9, *result.tilt) if self.use_imu else None
+            if measured is not None:
+                self.counters['delay_windows'] += 1
+                self.counters['delay_ms'] = round(measured.delay * 1000)
+                self._delay_update = measured
         return gray, result
 
     def _drop(self, key: str, text: str) -> None:
@@ -219,5 +234,6 @@ class ImageStream:
     def _imu_at(self, stamp: int):
         if not self.use_imu or not self.imu:
             return None
+        stamp -= int(self.delay.estimate.delay * 1e9)  # captured then
         t, q = min(self.imu, key=lambda item: abs(item[0] - stamp))
         return q if abs(t - stamp) <= self.imu_max_age * 1e9 else None

@@ -100,6 +100,9 @@ class Cores:
                 pose = handled[1].pose
                 self.inputs.vision(_pose_message(image.header.stamp, self.pad_frame, pose), now)
                 fixes.append((stamp_ns(image.header) * 1e-9, *(float(v) for v in pose.position)))
+        delay = self.stream.take_delay()
+        if delay is not None:  # aruco_pose/vision_delay, as the node publishes it
+            self.inputs.delay([delay.delay, delay.sigma])
         return fixes
 
 

@@ -59,3 +59,23 @@ def test_land_lockstep_writes_the_run_folder_and_refuses_a_real_drone(tmp_path, 
     bad.write_text('landing_controller:\n  ros__parameters:\n    kp: 99.0\n')
     assert land(['--lockstep', '--params-file', str(bad), '--runs-dir', str(tmp_path)]) == 2
     assert 'parameter kp: 99.0 is outside 0.0-20.0' in capsys.readouterr().err
+
+
+def test_it_lands_with_four_tenths_of_a_second_of_video_latency(tmp_path):
+    """Issue 27: a congested link delivers the video 0.4 s after capture (the driver stamps it 0.325 s late).
+    aruco_pose measures that from the tilt and takes the IMU of the capture; the filter takes the delay from it.
+    With the delay learnt by the filter's fixes alone this aborted, 3 seeds of 3."""
+    share = Path(get_package_share_directory('ardrone_sim'))
+    scenario = (share / 'sim' / 'lossy.yaml').read_text()
+    scenario = scenario.replace('video_latency: 0.25', 'video_latency: 0.4').replace(
+        'video_latency_max: 0.25', 'video_latency_max: 0.4').replace(
+        'pad: paper_130mm.yaml', f'pad: {share / "pads" / "paper_130mm.yaml"}')
+    assert 'video_latency: 0.4' in scenario and 'video_latency_max: 0.4' in scenario
+    path = tmp_path / 'late.yaml'
+    path.write_text(scenario)
+    result = Lockstep(path, PARAMS).run(timeout=60.0)
+    assert result.outcome == 'landed'
+    x, y = result.series['truth'][-1][1:3]
+    assert (x * x + y * y) ** 0.5 < 0.05
+    assert abs(result.counters['aruco_pose']['delay_ms'] - 325) < 40
+    assert result.counters['landing_ekf']['delay_set'] >= 1

@@ -140,6 +140,7 @@ class LandingFilter:
         self._gates = {dim: chi2.ppf(config.gate_probability, dim) for dim in (1, 2, 3, 4)}
         self._imu_t: list[float] = []
         self._imu: list[ImuSample] = []
+        self._measured_delay: tuple[float, float] | None = None  # aruco_pose's newest, kept across resets
         self.reset()
 
     def reset(self) -> None:
@@ -228,6 +229,15 @@ class LandingFilter:
         d = b.z[:3] - a.z[:3]
         return float(d @ np.linalg.solve(S, d)) <= self._gates[3]
 
+    def add_delay(self, delay: float, sigma: float) -> str:
+        """The vision delay measured by aruco_pose (from the tilt, delay.py, its prior included): d and its variance
+        from now on (d changes slowly: when it was measured does not matter), and the start's prior. From then on
+        the fixes no longer teach d (learnt through p - v d it is biased low) and d stays uncorrelated."""
+        self._measured_delay = (delay, sigma)
+        if not self.initialised:
+            return self._count('delay_before_start')
+        return self._add(_Entry(self.t, self._next(), 'delay', np.array([delay]), np.array([[sigma ** 2]])))
+
     def add_velocity(self, t: float, body_velocity) -> str:
         """A flow velocity (body frame) at t: fused, or why not."""
         if not self.initialised and self._first_fix is None:
@@ -303,8 +313,9 @@ class LandingFilter:
         P[model.V, model.V] = np.eye(3) * c.initial_velocity_sigma ** 2
         P[model.B, model.B] = np.eye(2) * c.initial_bias_sigma ** 2
         P[model.S, model.S] = c.initial_scale_sigma ** 2
-        self.ekf.x[model.D] = c.vision_delay
-        P[model.D, model.D] = c.vision_delay_sigma ** 2
+        delay, sigma = self._measured_delay or (c.vision_delay, c.vision_delay_sigma)
+        self.ekf.x[model.D] = delay
+        P[model.D, model.D] = sigma ** 2
         self.ekf.P = P
         self.t = t
         self._checkpoints = [(t, self.ekf.x.copy(), self.ekf.P.copy())]
@@ -369,6 +380,11 @@ class LandingFilter:
         self._predict_to(entry.t)
         # The flow is turned by the IMU's yaw and the sonar by its tilt (a zero attitude would turn the flow by the
         # offset alone); when the IMU is late, by the newest attitude it gave.
+        if entry.kind == 'delay':  # aruco_pose's estimate (prior included) replaces the filter's d
+            self.ekf.x[model.D] = entry.z[0]
+            self.ekf.P[model.D, :] = self.ekf.P[:, model.D] = 0.0
+            self.ekf.P[model.D, model.D] = entry.R[0, 0]
+            return self._tally('delay_set', first)
         att = None if entry.kind == 'vision' else self._latest_attitude(entry.t)
         if att is None and entry.kind != 'vision':
             return self._tally(f'{entry.kind}_without_imu', first)
@@ -447,6 +463,8 @@ class LandingFilter:
         x = self.ekf.x
         if kind == 'vision':
             h, H = model.vision_model(x)
+            if self._measured_delay is not None:  # measured by the tilt: the fixes no longer teach d (they bias it)
+                H[:, model.D] = 0.0
             return h[:n], H[:n]
         if kind == 'velocity':
             return model.velocity_model(x, att)

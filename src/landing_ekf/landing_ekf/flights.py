@@ -118,7 +118,8 @@ def sensor_events(trajectory: Trajectory, duration: float, config: SensorConfig,
             if any(abs(t - o) < 0.5 / config.vision_rate for o in config.outliers):
                 fix = fix + (0.6, -0.4, 0.0)
             cov = np.diag([config.vision_sigma ** 2] * 3 + [config.vision_yaw_sigma ** 2])
-            events.append(Event(t + rng.uniform(*config.vision_latency), t + config.stamp_lag, 'vision',
+            arrival = t + max(rng.uniform(*config.vision_latency), config.stamp_lag + 0.075)  # never before its stamp
+            events.append(Event(arrival, t + config.stamp_lag, 'vision',
                                 (fix, wrap(yaw + rng.normal(0, config.vision_yaw_sigma)), cov)))
     return sorted(events, key=lambda e: (e.arrival, e.kind != 'imu'))
 

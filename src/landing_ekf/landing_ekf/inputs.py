@@ -142,6 +142,13 @@ class FilterInputs:
             yaw = Attitude.from_quaternion(q.x / norm, q.y / norm, q.z / norm, q.w / norm).yaw
             self._count(self.filter.add_vision(t, (p.x, p.y, p.z), yaw, block))
 
+    def delay(self, data) -> None:
+        """aruco_pose/vision_delay (std_msgs/Float64MultiArray): the delay and its standard deviation, s."""
+        values = list(data)
+        if len(values) != 2 or not _finite(*values) or not 0.0 <= values[0] <= 1.0 or values[1] <= 0.0:
+            return self._reject('vision_delay: expected [delay in 0-1 s, sigma > 0], rejected', f' ({values})')
+        self._count(self.filter.add_delay(values[0], values[1]))
+
     def imu(self, msg, now: float) -> None:
         """A sensor_msgs/Imu sample: attitude, and the specific force if it has one and it is used."""
         q, a, w = msg.orientation, msg.linear_acceleration, msg.angular_velocity

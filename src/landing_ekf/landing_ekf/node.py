@@ -17,7 +17,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, Range
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
@@ -47,6 +47,7 @@ class LandingEkfNode(Node):
         self.delay_pub = self.create_publisher(Float64, 'landing_ekf/vision_delay', 10)
         self.path = FlownPath()
         self.create_subscription(PoseWithCovarianceStamped, 'aruco_pose/pose_with_covariance', self.on_vision, 10)
+        self.create_subscription(Float64MultiArray, 'aruco_pose/vision_delay', self.on_delay, 10)
         # Best effort as the driver publishes, 0.2 s of navdata deep (at the driver's 50 Hz): while a late fix
         # rewinds the filter (tens of ms on a busy machine) navdata waits; a deeper queue would, on a machine too
         # busy to keep up, hand the filter ever older samples (it fell a second behind with one of a second).
@@ -91,6 +92,10 @@ class LandingEkfNode(Node):
     def on_vision(self, msg: PoseWithCovarianceStamped) -> None:
         """A vision fix (pose with covariance) into the filter."""
         self._guarded('vision', self.inputs.vision, msg)
+
+    def on_delay(self, msg: Float64MultiArray) -> None:
+        """aruco_pose's measured vision delay (delay, sigma): a measurement of the filter's delay state."""
+        self._guarded('vision_delay', lambda m, _now: self.inputs.delay(m.data), msg)
 
     def on_imu(self, msg: Imu) -> None:
         """An IMU sample into the filter."""

@@ -242,3 +242,22 @@ def test_a_first_fix_whose_imu_is_gone_does_not_start_the_filter():
     assert f.add_vision(7.96, (-2.3, -1.5, 0.75), 0.0, cov) == 'vision_waiting_for_a_second'
     assert not f.initialised
     assert f.add_vision(7.98, (-2.3, -1.5, 0.75), 0.0, cov) == 'initialised'
+
+
+def test_a_measured_delay_replaces_the_filters_and_the_fixes_no_longer_teach_it():
+    """aruco_pose measures the delay from the tilt (its delay.py); the filter takes it as it is, keeps it across a
+    reset, starts with it, and no longer learns the delay from the fixes (through p - v d that is biased low)."""
+    trajectory = approach_flight()
+    estimator = FilterEstimator()
+    f = estimator.filter
+    assert f.add_delay(0.3, 0.01) == 'delay_before_start'
+    events = sensor_events(trajectory, 8.0, SensorConfig(stamp_lag=0.3), seed=6)
+    run(estimator, trajectory, events)
+    assert f.vision_delay == pytest.approx(0.3, abs=0.01)   # started there; the fixes did not move it
+    assert f.add_delay(0.25, 0.02) == 'delay_set'
+    assert f.ekf.x[model.D] == 0.25 and f.ekf.P[model.D, model.D] == pytest.approx(0.02 ** 2)
+    assert np.count_nonzero(f.ekf.P[model.D]) == 1           # uncorrelated with the rest
+    f.reset()
+    f.add_imu(ImuSample(10.0, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
+    _start(f, 10.0, (0.0, 0.0, 1.0), 0.0, np.diag([1e-4] * 4))
+    assert f.vision_delay == 0.25 and f.ekf.P[model.D, model.D] == pytest.approx(0.02 ** 2)

@@ -22,3 +22,12 @@ def test_a_late_imu_sample_does_not_turn_the_published_rate_back():
     inputs.time_jumped(5.0)  # a replay looping: its samples are new again
     inputs.imu(_imu(5.00, 0.5), now=5.01)
     assert inputs.angular == (0.0, 0.0, 0.5)
+
+
+def test_a_malformed_vision_delay_is_rejected_and_counted():
+    inputs = FilterInputs(FilterConfig(), 'landing_pad')
+    for bad in ([0.1], [float('nan'), 0.01], [2.0, 0.01], [0.1, 0.0]):
+        inputs.delay(bad)
+    assert inputs.counters['vision_delay: expected [delay in 0-1 s, sigma > 0], rejected'] == 4
+    inputs.delay([0.2, 0.01])
+    assert inputs.counters['delay_before_start'] == 1 and inputs.filter.vision_delay is None
