@@ -121,4 +121,3 @@ def vision_model(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     H[0:3, D] = -x[V]
     H[3, O] = 1.0
     return np.array([*(x[P] - x[V] * x[D]), x[O]]), H
-
