@@ -25,6 +25,8 @@ navdata_source.py, video_source.py), as the driver's has (at_commands.py, navdat
 """
 from __future__ import annotations
 
+import copy
+
 import socket
 import threading
 import time
@@ -37,6 +39,7 @@ from ardrone_driver.state_bits import StateBit
 
 from .at_server import AtServer
 from .disturbances import Disturbances
+from .pad_motion import PadMotion, PadPose, in_pad
 from .motion import Dynamics, Limits, MotionModel
 from .navdata_source import NavdataSource
 from .room import Air, Banded, FlowError, Gusts
@@ -67,6 +70,7 @@ class EmulatorConfig:
     sonar_sigma: float = 0.0            # m
     seed: int = 0
     disturbances: Disturbances = field(default_factory=Disturbances)
+    pad_motion: PadMotion = field(default_factory=PadMotion)  # the pad over the floor, on the flight clock
     air: Air = field(default_factory=Air)
     flow_bias_walk: float = 0.0         # m/s per sqrt(s): how the flow bias wanders
     flow_scale: float = 0.0             # fraction: the flow velocity reads (1 + this) times the true one
@@ -196,6 +200,16 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
             self.stats['link_dropped_at'] = self.clock()  # the drone's clock (a lockstep run's time axis)
         self._link_was_up = up
         return up
+
+    def pad_pose(self) -> PadPose:
+        """Where the pad is over the floor now (at the origin, facing x, unless it moves)."""
+        return self.config.pad_motion.pose(self.flight_time())
+
+    def state_in_pad(self):
+        """A copy of the drone's state in the pad's frame now: the truth, and what the cameras see."""
+        with self.lock:
+            state = copy.deepcopy(self.model.state)
+        return in_pad(state, self.pad_pose())
 
     def flight_time(self) -> float | None:
         """Seconds since the first progressive PCMD (the disturbances' clock), None before it."""

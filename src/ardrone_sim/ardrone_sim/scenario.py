@@ -10,6 +10,7 @@ from pathlib import Path
 import yaml
 
 from .disturbances import DisturbanceError, Disturbances
+from .pad_motion import PadMotion
 
 
 class ScenarioError(ValueError):
@@ -51,6 +52,11 @@ class SimScenario:
     navdata_dropouts: list = field(default_factory=list)  # [{at: s, duration: s}]
     link_drops: list = field(default_factory=list)        # [{at: s, duration: s, within: m, below: m}]
     video_stalls: list = field(default_factory=list)      # [{at: s, duration: s}]
+    pad_motion: dict = field(default_factory=dict)        # {kind: still|line|circle|wander, speed: m/s, ...}
+
+    def pad_mover(self) -> PadMotion:
+        """The pad's motion over the floor (pad_motion.py), checked."""
+        return PadMotion.from_mapping(self.pad_motion)
 
     def disturbances(self) -> Disturbances:
         """The scenario's timed events, parsed and checked."""
@@ -73,13 +79,14 @@ def load_scenario(path: str | Path) -> SimScenario:
     scenario = SimScenario(**data)
     for f in fields(SimScenario):
         value = getattr(scenario, f.name)
-        wanted = {'float': (int, float), 'int': int, 'str': str, 'list': list}[f.type]
+        wanted = {'float': (int, float), 'int': int, 'str': str, 'list': list, 'dict': dict}[f.type]
         if not isinstance(value, wanted) or isinstance(value, bool):
             raise ScenarioError(f'{path}: {f.name} must be a {f.type}, not {value!r}')
     _check(path, scenario)
     try:
         scenario.disturbances()
-    except DisturbanceError as exc:
+        scenario.pad_mover()
+    except (DisturbanceError, ValueError, TypeError) as exc:
         raise ScenarioError(f'{path}: {exc}') from exc
     return scenario
 

@@ -4,7 +4,6 @@ libx264 through PyAV at the drone's bitrate into PaVE frames stamped with the ca
 DroneEmulator (its frame_source, config, settings, motion model and lock); or a recorded PaVE stream replayed."""
 from __future__ import annotations
 
-import copy
 import socket
 from dataclasses import dataclass
 
@@ -47,8 +46,7 @@ class VideoSource:
             self.stats['video_frames_stalled'] += 1
             latency = max(latency, held - self.flight_time())
         channel = int(self.settings.get('video:video_channel', '0'))
-        with self.lock:
-            state = copy.deepcopy(self.model.state)
+        state = self.state_in_pad()  # what the camera sees: the pad where it is now
         distance = float(np.hypot(*state.position[:2]))
         markers = not self.config.disturbances.occluded(channel, self.flight_time(), distance)
         return latency, Shot(self.clock(), channel, state, markers, dict(self.settings))
