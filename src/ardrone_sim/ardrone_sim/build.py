@@ -57,7 +57,7 @@ def emulator_from_scenario(path: str | Path, host: str = '127.0.0.1', ports: tup
         EmulatorConfig(host, *ports, sc.video_fps, sc.video_latency, start=tuple(sc.start),
                        start_yaw=sc.yaw, flow_sigma=sc.flow_sigma, flow_bias=tuple(sc.flow_bias),
                        attitude_sigma=sc.attitude_sigma, accel_sigma=sc.accel_sigma, sonar_sigma=sc.sonar_sigma,
-                       seed=sc.seed, disturbances=sc.disturbances(),
+                       seed=sc.seed, disturbances=sc.disturbances(), pad_motion=sc.pad_mover(),
                        air=Air(tuple(sc.wind), sc.gust_sigma, sc.gust_tau), flow_bias_walk=sc.flow_bias_walk,
                        flow_scale=sc.flow_scale, attitude_bias=tuple(sc.attitude_bias),
                        sonar_dropout=sc.sonar_dropout, navdata_loss=sc.navdata_loss, at_loss=sc.at_loss,
@@ -81,12 +81,12 @@ def scenario_pad(sc: SimScenario) -> str:
 
 
 def truth_message(emulator: DroneEmulator, stamp) -> Odometry:
-    """sim/ground_truth: base_link in landing_pad, the twist in base_link; an infinite covariance in emergency."""
-    with emulator.lock:
-        s = emulator.model.state
-        position, velocity = s.position.copy(), s.velocity.copy()
-        rpy = (s.phi, -s.theta, -s.psi)
-        mode = s.mode
+    """sim/ground_truth: base_link in landing_pad (where the pad is now, if it moves), the twist in base_link (the
+    drone's relative to the pad); an infinite covariance in emergency."""
+    s = emulator.state_in_pad()
+    position, velocity = s.position, s.velocity
+    rpy = (s.phi, -s.theta, -s.psi)
+    mode = s.mode
     msg = Odometry()
     msg.header.stamp = stamp
     msg.header.frame_id, msg.child_frame_id = 'landing_pad', 'base_link'
@@ -98,4 +98,19 @@ def truth_message(emulator: DroneEmulator, stamp) -> Odometry:
     body = Rotation.from_euler('xyz', rpy).as_matrix().T @ velocity
     msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in body)
     msg.pose.covariance[0] = 0.0 if mode != 'emergency' else math.inf
+    return msg
+
+
+def pad_message(emulator: DroneEmulator, stamp) -> Odometry:
+    """sim/pad: the pad over the floor (frame `floor`: the pad's own at the start), its twist in its own frame."""
+    pad = emulator.pad_pose()
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id, msg.child_frame_id = 'floor', 'landing_pad'
+    msg.pose.pose.position.x, msg.pose.pose.position.y = pad.x, pad.y
+    o = msg.pose.pose.orientation
+    o.z, o.w = math.sin(pad.yaw / 2), math.cos(pad.yaw / 2)
+    c, s = math.cos(pad.yaw), math.sin(pad.yaw)
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = c * pad.vx + s * pad.vy, -s * pad.vx + c * pad.vy
+    msg.twist.twist.angular.z = pad.yaw_rate
     return msg

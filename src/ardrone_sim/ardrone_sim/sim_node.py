@@ -17,7 +17,7 @@ from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
 from landing_common.parameters import build, specs_of
 
-from .build import SimNodeConfig, emulator_from_scenario, truth_message
+from .build import SimNodeConfig, emulator_from_scenario, pad_message, truth_message
 from .scenario import ScenarioError
 
 CLOCK_PERIOD = 0.01  # s of wall time between /clock messages (the nodes' time resolution at real time)
@@ -38,6 +38,7 @@ class SimNode(Node):
             raise ValueError(f'parameter scenario: {exc}') from exc
         self._epoch_ns, self._sim_origin = time.time_ns(), self.emulator.clock()
         self.truth = self.create_publisher(Odometry, 'sim/ground_truth', 10)
+        self.pad = self.create_publisher(Odometry, 'sim/pad', 10) if self.emulator.config.pad_motion.moving else None
         self.create_timer(0.02, self.publish_truth)
         if self._publishes_clock:
             self.clock_pub = self.create_publisher(Clock, '/clock', 10)
@@ -55,9 +56,11 @@ class SimNode(Node):
         return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
     def publish_truth(self) -> None:
-        """sim/ground_truth: the drone's true pose and velocity in landing_pad."""
+        """sim/ground_truth: the drone's true pose and velocity in landing_pad; sim/pad, where a moving pad is."""
         stamp = self.sim_time() if self._publishes_clock else self.get_clock().now().to_msg()
         self.truth.publish(truth_message(self.emulator, stamp))
+        if self.pad is not None:
+            self.pad.publish(pad_message(self.emulator, stamp))
 
     def report_frame_errors(self) -> None:
         """A warning when the renderer failed on a frame since the last look (the stream goes on without it)."""

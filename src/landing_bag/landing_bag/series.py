@@ -53,8 +53,8 @@ class Event(NamedTuple):
     text: str
 
 
-ROWS = {'odom': Odometry, 'truth': Odometry, 'odom_recorded': Odometry, 'vision': Fix, 'vision_recorded': Fix,
-        'cmd': Command, 'phase': PhaseChange, 'events': Event}
+ROWS = {'odom': Odometry, 'truth': Odometry, 'pad': Odometry, 'odom_recorded': Odometry, 'vision': Fix,
+        'vision_recorded': Fix, 'cmd': Command, 'phase': PhaseChange, 'events': Event}
 
 
 def typed(series: dict) -> dict:

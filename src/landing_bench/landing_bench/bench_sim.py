@@ -78,7 +78,7 @@ def as_trial(summary: dict) -> dict:
             'phases': summary.get('phases') or [], 'events': events,
             'dropouts': sum(text.startswith('dropout:') for _, text in events),
             **{k: summary.get(k) for k in ('outcome', 'exit_code', 'scenario', 'kept', 'link_dropped_at',
-                                           'vision_delay_s')}}
+                                           'vision_delay_s', 'pad_speed_mps')}}
 
 
 def trial(spec: dict) -> dict:

@@ -29,7 +29,7 @@ from ardrone_driver.navdata import NavdataError, Sequencer, decode
 from ardrone_driver.parameters import initial_configs
 from ardrone_driver.parameters import parameter_specs as driver_specs
 from ardrone_driver.video import CaptureClock, PaveFramer, VideoDecoder
-from ardrone_sim.build import emulator_from_scenario, scenario_pad, truth_message
+from ardrone_sim.build import emulator_from_scenario, pad_message, scenario_pad, truth_message
 from ardrone_sim.emulator import DroneEmulator
 from ardrone_sim.video_source import Shot
 from ardrone_sim.scenario import load_scenario
@@ -97,8 +97,8 @@ class Lockstep:
         self.ekf_period = 1.0 / self.cores.rate
         self.readings = {'estimate': None, 'state': None, 'battery': None, 'altitude': None, 'flow': None,
                          'heading': None, 'imu_at': None}
-        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': [],
-                       'vision_delay': []}
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'pad': [], 'cmd': [], 'land': [],
+                       'events': [], 'vision_delay': []}
         self.counters = {'navdata': 0, 'navdata_thinned': 0, 'navdata_rejected': 0, 'frames': 0,
                          'frames_dropped_switching': 0}
         self._video: list[tuple[float, Future]] = []  # (arrival time, its PaVE frames), in capture order
@@ -140,6 +140,8 @@ class Lockstep:
             if self.t >= next_truth:
                 next_truth += TRUTH_PERIOD
                 self.series['truth'].append(odometry_row(self.t, truth_message(self.emulator, _stamp(self.t))))
+                if self.emulator.config.pad_motion.moving:
+                    self.series['pad'].append(odometry_row(self.t, pad_message(self.emulator, _stamp(self.t))))
             if started is not None and self.t >= next_progress:
                 next_progress += PROGRESS_PERIOD
                 at = self.series['truth'][-1]

@@ -28,8 +28,8 @@ class Monitor:
         overrides = [Parameter('use_sim_time', Parameter.Type.BOOL, real_time_factor is not None)]
         self.node = rclpy.create_node('landing_orchestrator', parameter_overrides=overrides)
         self._sim_time = real_time_factor is not None
-        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'cmd': [], 'land': [], 'events': [],
-                       'vision_delay': []}
+        self.series = {'phase': [], 'odom': [], 'vision': [], 'truth': [], 'pad': [], 'cmd': [], 'land': [],
+                       'events': [], 'vision_delay': []}
         self.state = None
         self.state_heard = -1e9  # time.monotonic() of the last ardrone/state
         self.started = False  # landing/start accepted: the drone may be flying from now on
@@ -42,6 +42,7 @@ class Monitor:
         n.create_subscription(Log, '/rosout', self._log, 100)
         n.create_subscription(Odometry, 'landing/odom', lambda m: self._odometry('odom', m), 10)
         n.create_subscription(Odometry, 'sim/ground_truth', lambda m: self._odometry('truth', m), 10)
+        n.create_subscription(Odometry, 'sim/pad', lambda m: self._odometry('pad', m), 10)
         n.create_subscription(PoseStamped, 'aruco_pose/pose', self._vision, 10)
         n.create_subscription(Empty, 'ardrone/land', lambda _, info: self.series['land'].append(self._sent_at(info)),
                               10)

@@ -44,17 +44,21 @@ def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | 
     phases = s['phase']
     start = next((t for t, p in phases if p not in ('idle',)), None)
     end = next((t for t, p in phases if p == 'landed'), None)
-    error = touchdown = None
+    error = touchdown = pad_speed = None
     if code == 0 and s['truth'] and end is not None:  # where the drone was when the controller declared it landed
-        at = min(s['truth'], key=lambda r: abs(r.t - end))
+        at = min(s['truth'], key=lambda r: abs(r.t - end))  # in the pad's frame: from its centre, where it is then
         error, touchdown = math.hypot(at.x, at.y), [round(at.x, 4), round(at.y, 4)]
+        if s.get('pad'):  # a pad that moves (the simulator's sim/pad): its speed over the floor then
+            pad = min(s['pad'], key=lambda r: abs(r[0] - end))
+            pad_speed = round(math.hypot(pad[5], pad[6]), 3)
     summary = {'outcome': outcome, 'exit_code': code,
                'landing_error_m': None if error is None else round(error, 4), 'touchdown_m': touchdown,
                'unsafe': unsafe_events(s, error),
                'time_s': None if start is None or end is None else round(end - start, 2),
                'phases': [(round(t, 2), p) for t, p in phases],
                'events': [(round(t, 2), e) for t, e in s.get('events', [])],
-               'vision_delay_s': round(s['vision_delay'][-1][1], 3) if s.get('vision_delay') else None}
+               'vision_delay_s': round(s['vision_delay'][-1][1], 3) if s.get('vision_delay') else None,
+               'pad_speed_mps': pad_speed}
     run_dir.mkdir(parents=True, exist_ok=True)
     content = {'summary': summary, 'series': s, 'arguments': vars(args), **(extra or {})}
     (run_dir / 'report.json').write_text(json.dumps(content, default=str))

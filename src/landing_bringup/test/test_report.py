@@ -1,9 +1,10 @@
-"""What the run report calls unsafe, from the ground truth of a run."""
+"""What the run report calls unsafe, from the ground truth of a run, and what its summary says of a moving pad."""
 import math
+from argparse import Namespace
 
 from landing_bag.series import Odometry
 
-from landing_bringup.run_report import unsafe_events
+from landing_bringup.run_report import report, unsafe_events
 
 
 def _truth(points):
@@ -52,3 +53,14 @@ def test_ground_contact_in_the_final_descent_before_the_land_command():
     assert unsafe_events(early, 0.01) == ['touched the ground before the land command']
     on_time = {**_series(points, phases), 'land': [8.55]}
     assert unsafe_events(on_time, 0.01) == []
+
+
+def test_a_moving_pad_has_its_speed_at_touchdown_in_the_summary(tmp_path):
+    """The truth is in the pad's frame (the error from its centre where it is then); sim/pad gives its speed."""
+    s = _series([(0, -2, -1, 0.8), (5, 0, 0, 0.8), (9, 0.03, 0.04, 0.05)],
+                [(0, 'idle'), (1, 'approach'), (8.5, 'touchdown'), (9, 'landed')])
+    s['pad'] = [Odometry(t, 0.3 * t, 0.0, 0.0, 0.0, 0.3, 0.4 if t > 8 else 0.0, 0.0) for t in range(10)]
+    summary = report(s, 'landed', 0, Namespace(no_plots=True), tmp_path)
+    assert summary['landing_error_m'] == 0.05 and summary['pad_speed_mps'] == 0.5
+    del s['pad']
+    assert report(s, 'landed', 0, Namespace(no_plots=True), tmp_path)['pad_speed_mps'] is None
