@@ -28,6 +28,7 @@ MIN_VIEWS = 15
 FADE = 0.8          # each window counts this much less for every window after it
 INFLATION = 2.0     # the views' errors correlate from frame to frame: a window counts 1 / this^2
 HISTORY = WINDOW + MAX_DELAY + 2.0  # s of IMU kept
+MEASURED_SIGMA = 0.03  # s: the delay is used once known this well
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,12 @@ class TiltDelay:
         information = self._information + self._prior_information
         return DelayEstimate((self._weighted + self._prior * self._prior_information) / information,
                              1.0 / math.sqrt(information), self.windows)
+
+    def measured(self) -> float:
+        """The delay once the tilt has pinned it within MEASURED_SIGMA, else 0: until then an image is taken as
+        stamped at its capture, as a source with exact stamps has it (a rendered approach, a camera on a wire)."""
+        estimate = self.estimate
+        return estimate.delay if estimate.windows and estimate.sigma <= MEASURED_SIGMA else 0.0
 
     def add_imu(self, t: float, q_xyzw) -> None:
         """An IMU orientation at stamp t (s)."""

@@ -234,6 +234,6 @@ class ImageStream:
     def _imu_at(self, stamp: int):
         if not self.use_imu or not self.imu:
             return None
-        stamp -= int(self.delay.estimate.delay * 1e9)  # captured then
+        stamp -= int(self.delay.measured() * 1e9)  # captured then
         t, q = min(self.imu, key=lambda item: abs(item[0] - stamp))
         return q if abs(t - stamp) <= self.imu_max_age * 1e9 else None

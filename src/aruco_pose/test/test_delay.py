@@ -59,3 +59,14 @@ def test_a_gap_in_the_views_ends_a_window_and_a_camera_change_drops_it():
     assert measured is not None and measured.windows == 1 and measured.delay == pytest.approx(0.1, abs=0.02)
     estimator.break_window()
     assert estimator.windows == 1 and estimator.estimate == measured
+
+
+def test_the_delay_is_used_only_once_measured():
+    """Until the tilt pins the delay down an image counts as stamped at its capture (a rendered approach is)."""
+    estimator = TiltDelay(prior=0.06, prior_sigma=0.1)
+    assert estimator.measured() == 0.0
+    for k, t in enumerate(np.arange(0.0, 12.0, 0.005)):
+        estimator.add_imu(t, _quaternion(*_tilt(t)))
+        if k % 13 == 0 and t > 1.0:
+            estimator.add_view(t, up_in_base(_quaternion(*_tilt(t - 0.2))), 0.005)
+    assert estimator.measured() == pytest.approx(0.2, abs=0.015)
