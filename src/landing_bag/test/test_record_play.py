@@ -118,7 +118,10 @@ def test_the_player_replays_in_order_with_clock_at_the_rate(tmp_path, peer, proc
     assert sent == sorted(sent) and sent[0] >= T0 + 500_000_000
     span = got[-1][0] - got[0][0]
     assert 0.6 < span < 1.2  # 1.5 s of bag at rate 2
-    assert clocks and clocks == sorted(clocks) and clocks[-1] >= T0 + 1_980_000_000
+    # the player's last /clock may still be in flight when the last IMU message is in (beside a benchmark on two
+    # cores it came 10 ms short): wait for it as for the messages
+    assert wait_until(lambda: clocks and clocks[-1] >= T0 + 1_980_000_000, 5.0), clocks[-3:]
+    assert clocks == sorted(clocks)
 
 
 @pytest.mark.parametrize('how', ['no metadata', 'unknown topic'])
