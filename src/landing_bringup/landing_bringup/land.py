@@ -325,7 +325,7 @@ def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: threading.
         if interrupted.is_set():
             return 130, 'interrupted'
         if monitor.phase == 'landed':
-            monitor.wait_for_truth(after=monitor.series['phase'][-1][0])
+            monitor.wait_for_truth(after=monitor.series['phase'][-1][0], seconds=10.0)
             return 0, 'landed'
         if monitor.phase == 'aborted':
             return 1, 'aborted'

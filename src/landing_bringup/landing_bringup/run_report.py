@@ -12,6 +12,7 @@ from .plots import write_plots
 
 UNSAFE_RADIUS = 0.25  # m: touching down farther than this from the pad centre misses a pad of the paper's size
 GROUND = 0.06         # m: base_link this low is the skids on the ground
+TRUTH_GAP = 0.5       # s: a truth sample farther than this from the touchdown does not give its error
 
 
 def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -> list[str]:
@@ -45,8 +46,12 @@ def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | 
     start = next((t for t, p in phases if p not in ('idle',)), None)
     end = next((t for t, p in phases if p == 'landed'), None)
     error = touchdown = pad_speed = None
-    if code == 0 and s['truth'] and end is not None:  # where the drone was when the controller declared it landed
-        at = min(s['truth'], key=lambda r: abs(r.t - end))  # in the pad's frame: from its centre, where it is then
+    events = list(s.get('events', []))
+    at = min(s['truth'], key=lambda r: abs(r.t - end)) if code == 0 and s['truth'] and end is not None else None
+    if at is not None and abs(at.t - end) > TRUTH_GAP:  # a starved simulator: the truth is not of the touchdown
+        events.append((end, f'no ground truth at touchdown (the nearest {abs(at.t - end):.1f} s away): no error'))
+        at = None
+    if at is not None:  # where the drone was when the controller declared it landed, in the pad's frame then
         error, touchdown = math.hypot(at.x, at.y), [round(at.x, 4), round(at.y, 4)]
         if s.get('pad'):  # a pad that moves (the simulator's sim/pad): its speed over the floor then
             pad = min(s['pad'], key=lambda r: abs(r[0] - end))
@@ -56,7 +61,7 @@ def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | 
                'unsafe': unsafe_events(s, error),
                'time_s': None if start is None or end is None else round(end - start, 2),
                'phases': [(round(t, 2), p) for t, p in phases],
-               'events': [(round(t, 2), e) for t, e in s.get('events', [])],
+               'events': [(round(t, 2), e) for t, e in events],
                'vision_delay_s': round(s['vision_delay'][-1][1], 3) if s.get('vision_delay') else None,
                'pad_speed_mps': pad_speed}
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -64,3 +64,13 @@ def test_a_moving_pad_has_its_speed_at_touchdown_in_the_summary(tmp_path):
     assert summary['landing_error_m'] == 0.05 and summary['pad_speed_mps'] == 0.5
     del s['pad']
     assert report(s, 'landed', 0, Namespace(no_plots=True), tmp_path)['pad_speed_mps'] is None
+
+
+def test_a_truth_that_stopped_before_the_touchdown_gives_no_error_and_says_why(tmp_path):
+    """A simulator starved beside two benchmarks stopped its truth 11 s before the touchdown: its last sample, at the
+    start, made a landing on the pad 2.25 m off. Now no error, and the reason in the events."""
+    s = _series([(0, -2.2, 0, 0.75), (36, -2.2, 0, 0.75)], [(0, 'idle'), (7, 'search'), (45, 'touchdown'),
+                                                            (47, 'landed')])
+    summary = report(s, 'landed', 0, Namespace(no_plots=True), tmp_path)
+    assert summary['landing_error_m'] is None and summary['unsafe'] == []
+    assert 'no ground truth at touchdown (the nearest 11.0 s away)' in summary['events'][-1][1]
