@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .frames import up_in_base
+
 WINDOW = 3.0        # s of views in one window
 MIN_WINDOW = 1.0    # s: a window cut short by a gap in the views is measured if it is this long
 VIEW_GAP = 1.0      # s without a view ends the window under way
@@ -40,12 +42,6 @@ class DelayEstimate:
     windows: int
 
 
-def up_in_base(q_xyzw) -> np.ndarray:
-    """World up in base_link from an IMU orientation (x, y, z, w)."""
-    x, y, z, w = q_xyzw
-    return np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])
-
-
 class TiltDelay:
     """IMU attitudes and the tilts seen in images in; the delay out."""
 
@@ -54,17 +50,12 @@ class TiltDelay:
         self._prior, self._prior_information = prior, 1.0 / prior_sigma ** 2
         self._imu: deque[tuple[float, float, float]] = deque()
         self._views: list[tuple[float, float, float, float]] = []
-        self.reset()
-
-    def reset(self) -> None:
-        """Forget every view and window (the IMU history stays)."""
-        self.break_window()
         self._information = self._weighted = 0.0
         self.windows = 0
 
     def break_window(self) -> None:
         """Drop the views of the window under way (the camera changed: its views are not of the same series)."""
-        self._views: list[tuple[float, float, float, float]] = []
+        self._views = []
 
     @property
     def estimate(self) -> DelayEstimate:

@@ -11,6 +11,7 @@ import numpy as np
 
 from .camera import CameraModel
 from .detector import Detection, MarkerDetector
+from .frames import up_in_base
 from .pad import Pad
 from .pose import CameraPose, SolverConfig, seen_up, skew, solve
 
@@ -41,10 +42,7 @@ def up_in_camera(q_xyzw, R_base_camera: np.ndarray) -> np.ndarray | None:
     norm = np.linalg.norm(q)
     if not np.all(np.isfinite(q)) or abs(norm - 1.0) > 0.05:
         return None
-    x, y, z, w = q / norm
-    # Third row of the rotation matrix base->world: world z expressed in base_link.
-    up_base = np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])
-    return R_base_camera.T @ up_base
+    return R_base_camera.T @ up_in_base(q / norm)
 
 
 class PadPoseEstimator:

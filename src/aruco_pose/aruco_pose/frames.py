@@ -28,3 +28,10 @@ def invert(T: np.ndarray) -> np.ndarray:
 def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
     """Unit quaternion (x, y, z, w) of a rotation matrix, the order of geometry_msgs/Quaternion."""
     return Rotation.from_matrix(R).as_quat()
+
+
+def up_in_base(q_xyzw) -> np.ndarray:
+    """World up in base_link from a unit orientation (x, y, z, w) of base_link in a gravity-aligned frame: the third
+    row of its rotation matrix."""
+    x, y, z, w = q_xyzw
+    return np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])

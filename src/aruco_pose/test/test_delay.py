@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from aruco_pose.delay import TiltDelay, up_in_base
+from aruco_pose.delay import TiltDelay
+from aruco_pose.frames import up_in_base
 
 
 def _quaternion(roll: float, pitch: float) -> tuple:

@@ -378,13 +378,13 @@ class LandingFilter:
     def _process(self, entry: _Entry, first: bool) -> str:
         """Predict to the entry's time and fuse it (gated the first time; as decided then on replays)."""
         self._predict_to(entry.t)
-        # The flow is turned by the IMU's yaw and the sonar by its tilt (a zero attitude would turn the flow by the
-        # offset alone); when the IMU is late, by the newest attitude it gave.
         if entry.kind == 'delay':  # aruco_pose's estimate (prior included) replaces the filter's d
             self.ekf.x[model.D] = entry.z[0]
             self.ekf.P[model.D, :] = self.ekf.P[:, model.D] = 0.0
             self.ekf.P[model.D, model.D] = entry.R[0, 0]
             return self._tally('delay_set', first)
+        # The flow is turned by the IMU's yaw and the sonar by its tilt (a zero attitude would turn the flow by the
+        # offset alone); when the IMU is late, by the newest attitude it gave.
         att = None if entry.kind == 'vision' else self._latest_attitude(entry.t)
         if att is None and entry.kind != 'vision':
             return self._tally(f'{entry.kind}_without_imu', first)
