@@ -74,7 +74,8 @@ def as_trial(summary: dict) -> dict:
     unsafe = list(summary.get('unsafe') or []) or ([] if summary.get('phases') else ['no report'])
     events = summary.get('events') or []
     return {'landed': landed, 'error_m': summary.get('landing_error_m'), 'time_s': summary.get('time_s'),
-            'touchdown': summary.get('touchdown_m'), 'unsafe': unsafe, 'aborted': summary.get('outcome') == 'aborted',
+            'touchdown': summary.get('touchdown_m'), 'unsafe': unsafe,
+            'aborted': (summary.get('outcome') or '').startswith('aborted'),  # 'aborted, then landed in place'
             'phases': summary.get('phases') or [], 'events': events,
             'dropouts': sum(text.startswith('dropout:') for _, text in events),
             **{k: summary.get(k) for k in ('outcome', 'exit_code', 'scenario', 'kept', 'link_dropped_at',

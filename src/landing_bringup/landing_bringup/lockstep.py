@@ -49,6 +49,8 @@ PHYSICS_RATE = 200.0   # Hz, the emulator's
 LINK_TICK = 0.03       # s, the driver's AT command period
 TRUTH_PERIOD = 0.02    # s, as the simulator node publishes sim/ground_truth
 START_AFTER = 1.0      # s after the drone's state is known, as land waits for the filter's first messages
+LAND_WAIT = 60.0       # s of land commands after an abort or a time-out, as land's --land-wait
+LAND_REPEAT = 0.5      # s between them, as land sends them
 PROGRESS_PERIOD = 0.5  # s
 
 
@@ -106,7 +108,8 @@ class Lockstep:
         self._infos: dict = {}
 
     def run(self, timeout: float = 150.0, progress: Callable[[float, str, str], None] | None = None) -> Result:
-        """Fly until the controller says landed or aborted, or timeout s after landing/start; progress(seconds
+        """Fly until the controller says landed, or, after an abort or timeout s after landing/start, until the drone
+        is brought down (the land command every LAND_REPEAT s, at most LAND_WAIT s, as land does); progress(seconds
         since the start, phase, where the drone is) twice a simulated second. The camera's frames are rendered and
         encoded on a second core while the drone flies on to their arrival (the same frames in the same order:
         only the wait is shared)."""
@@ -116,8 +119,9 @@ class Lockstep:
     def _run(self, timeout: float, camera: _Camera, progress: Callable[[float, str, str], None]) -> Result:
         dt = 1.0 / PHYSICS_RATE
         frame_period = 1.0 / self.emulator.config.video_fps
-        next_link = next_frame = next_control = next_ekf = next_truth = 0.0
+        next_link = next_frame = next_control = next_ekf = next_truth = next_land = 0.0
         started = next_progress = None
+        ending: tuple[str, float] | None = None  # (outcome, since when) of a flight being brought down
         for k in itertools.count(1):
             self.emulator.physics_step(dt)
             self.t = k * dt
@@ -158,10 +162,20 @@ class Lockstep:
             phase = self.controller.phase
             if phase == 'landed':
                 return self.result('landed', 0)
-            if phase == 'aborted':
-                return self.result('aborted', 1)
-            if started is not None and self.t - started > timeout:
-                return self.result(f'timed out after {timeout:.0f} s', 1)
+            if ending is None and phase == 'aborted':
+                ending = ('aborted', self.t)
+            if ending is None and started is not None and self.t - started > timeout:
+                self.controller.abort(f'timed out after {timeout:.0f} s')
+                ending = (f'timed out after {timeout:.0f} s', self.t)
+            if ending is not None:  # as land brings the drone down: the land command until it says landed
+                if self.readings['state'] == 'landed':
+                    return self.result(f'{ending[0]}, then landed in place', 1)
+                if self.t - ending[1] > LAND_WAIT:
+                    return self.result(f'{ending[0]}; the drone may still be flying', 4)
+                if self.t >= next_land:
+                    next_land = self.t + LAND_REPEAT
+                    self.drone.land()
+                    self.series['land'].append(self.t)
 
     # The driver's side ---------------------------------------------------------------------------------------------
 

@@ -79,3 +79,16 @@ def test_it_lands_with_four_tenths_of_a_second_of_video_latency(tmp_path):
     assert (x * x + y * y) ** 0.5 < 0.05
     assert abs(result.counters['aruco_pose']['delay_ms'] - 325) < 40
     assert result.counters['landing_ekf']['delay_set'] >= 1
+
+
+def test_an_aborted_landing_ends_with_the_drone_on_the_ground(tmp_path):
+    """Whatever fails, the drone ends on the ground: a pad driving off at 0.5 m/s makes today's controller abort
+    (issue 28), and the lockstep run, as land does, sends the land command until the drone says it has landed."""
+    share = Path(get_package_share_directory('ardrone_sim'))
+    scenario = (share / 'sim' / 'moving_line_0.5.yaml').read_text().replace(
+        'seed: 0', 'seed: 1').replace('pad: paper_130mm.yaml', f'pad: {share / "pads" / "paper_130mm.yaml"}')
+    path = tmp_path / 'driving_off.yaml'
+    path.write_text(scenario)
+    result = Lockstep(path, PARAMS).run(timeout=90.0)
+    assert result.outcome == 'aborted, then landed in place' and result.code == 1
+    assert result.series['truth'][-1].z < 0.06 and result.series['land']
