@@ -1,6 +1,7 @@
-"""What landing_ekf shows to tf2, RViz and Foxglove, built without rclpy: the filter's pose as the landing_pad ->
-base_link transform of /tf (REP-105: the pad is the fixed frame the drone moves in), and the flown path as a
-nav_msgs/Path in landing_pad."""
+"""What landing_ekf shows to tf2, RViz and Foxglove, built without rclpy: one /tf tree rooted at odom (REP-105: the
+continuous frame the drone's IMU and flow carry it through), with the drone (odom -> base_link) and the pad, which
+may move (odom -> landing_pad), as its two children, so tf2 gives landing_pad -> base_link as landing/odom has it;
+and the flown path as a nav_msgs/Path in landing_pad."""
 from __future__ import annotations
 
 from collections import deque
@@ -14,11 +15,20 @@ PATH_EVERY = 10      # the path goes out every this many poses kept (1 Hz): each
 
 
 def odometry_transform(msg: Odometry) -> TransformStamped:
-    """landing/odom's pose as a transform: header.frame_id (landing_pad) -> child_frame_id (base_link)."""
+    """An odometry's pose as a transform: header.frame_id -> child_frame_id (landing/pad's: odom -> landing_pad)."""
     t = TransformStamped(header=msg.header, child_frame_id=msg.child_frame_id)
     position, translation = msg.pose.pose.position, t.transform.translation
     translation.x, translation.y, translation.z = position.x, position.y, position.z
     t.transform.rotation = msg.pose.pose.orientation
+    return t
+
+
+def drone_transform(header, base_frame: str, position, orientation: tuple) -> TransformStamped:
+    """odom -> base_link: the drone's position in odom and its attitude (x, y, z, w)."""
+    t = TransformStamped(header=header, child_frame_id=base_frame)
+    translation, rotation = t.transform.translation, t.transform.rotation
+    translation.x, translation.y, translation.z = (float(v) for v in position)
+    rotation.x, rotation.y, rotation.z, rotation.w = orientation
     return t
 
 

@@ -29,7 +29,7 @@ from scipy.stats import chi2
 from landing_common.parameters import param
 
 from . import model
-from .model import N, O, Attitude
+from .model import N, PSI, Attitude
 
 
 @dataclass
@@ -72,6 +72,17 @@ class FilterConfig:
                                           'be apart to start on)', unit='m/s', low=0.01, high=10.0)
     initial_bias_sigma: float = param(0.1, "the flow bias's uncertainty at the start", unit='m/s', low=1e-4,
                                       high=5.0)
+    pad_max_speed: float = param(0.0, "how fast the pad may move over the floor (0: it stays where it is; a pad on a "
+                                 "ground robot: the robot's top speed, the pad YAML's carrier.max_speed); also the "
+                                 "pad's speed's uncertainty at the start", unit='m/s', low=0.0, high=5.0)
+    pad_max_turn_rate: float = param(0.0, "how fast the pad may turn (0: it keeps its heading; the pad YAML's "
+                                     'carrier.max_turn_rate)', unit='rad/s', low=0.0, high=5.0)
+    pad_max_accel: float = param(0.5, "how fast a moving pad may speed up or slow down: its acceleration's "
+                                 'uncertainty at the start', unit='m/s^2', low=0.0, high=10.0)
+    pad_jerk_noise: float = param(0.1, "change of a moving pad's acceleration", unit='m/s^3/sqrt(Hz)', low=1e-4,
+                                  high=50.0, live=True)
+    pad_turn_noise: float = param(0.03, "a turning pad's change of turn rate", unit='rad/s^2/sqrt(Hz)', low=1e-5,
+                                  high=10.0, live=True)
     initial_scale_sigma: float = param(0.02, "the flow's scale error at the start (its height's error, a few "
                                        'percent)', low=1e-4, high=1.0)
     scale_noise: float = param(0.002, "random walk of the flow's scale error", unit='1/sqrt(s)', low=0.0, high=1.0,
@@ -98,7 +109,8 @@ class ImuSample:
 
 @dataclass
 class Estimate:
-    """The state at time t: position and velocity in landing_pad, yaw offset, flow bias, covariance, attitude."""
+    """The state at time t (model.py's, in odom) with its covariance and the IMU's attitude; and the drone as the
+    pad sees it."""
 
     t: float
     x: np.ndarray
@@ -107,18 +119,24 @@ class Estimate:
 
     @property
     def position(self) -> np.ndarray:
-        """The estimated position (m, landing_pad)."""
-        return self.x[model.P]
+        """The drone's position in landing_pad (m)."""
+        return model.relative(self.x)[0]
 
     @property
     def velocity(self) -> np.ndarray:
-        """The estimated velocity (m/s, landing_pad)."""
-        return self.x[model.V]
+        """The drone's velocity against the pad under it, in the pad's axes (m/s)."""
+        return model.relative(self.x)[1]
 
     @property
     def yaw(self) -> float | None:
-        """The heading in landing_pad: the IMU's yaw turned by the estimated offset (None without an attitude)."""
-        return None if self.attitude is None else model.wrap(self.attitude.yaw + self.x[O])
+        """The heading in landing_pad: the IMU's yaw less the pad's (None without an attitude)."""
+        return None if self.attitude is None else model.wrap(self.attitude.yaw - self.x[PSI])
+
+    def relative_covariance(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The covariances of position (3), of velocity (3), both in the pad's axes, and of position with the
+        heading (3): landing/odom's."""
+        _, _, Hp, Hv = model.relative(self.x)
+        return Hp @ self.P @ Hp.T, Hv @ self.P @ Hv.T, -Hp @ self.P[:, PSI]
 
 
 @dataclass(order=True)
@@ -303,14 +321,21 @@ class LandingFilter:
         return what
 
     def _initialise(self, t: float, z: np.ndarray, R: np.ndarray) -> None:
+        """odom's origin at the pad, its yaw the IMU's: the drone where the fix puts it, turned by the pad's yaw."""
         c = self.config
         self.ekf.x = np.zeros(N)
-        self.ekf.x[model.P] = z[:3]
-        self.ekf.x[O] = z[3]
-        P = np.zeros((N, N))
-        P[0:3, 0:3] = R[0:3, 0:3]
-        P[O, O] = R[3, 3]
+        psi = -z[3]
+        self.ekf.x[model.Q] = (*(model.rz2(psi) @ z[:2]), z[2])
+        self.ekf.x[PSI] = psi
+        G = np.zeros((N, 4))  # d state / d fix
+        G[0:2, 0:2] = model.rz2(psi)
+        G[0:2, 3] = -model.perp(self.ekf.x[0:2])
+        G[2, 2], G[PSI, 3] = 1.0, -1.0
+        P = G @ R @ G.T
         P[model.V, model.V] = np.eye(3) * c.initial_velocity_sigma ** 2
+        P[model.U, model.U] = np.eye(2) * c.pad_max_speed ** 2  # a still pad (0) stays pinned where it is
+        P[model.E, model.E] = np.eye(2) * (c.pad_max_accel if c.pad_max_speed > 0 else 0.0) ** 2
+        P[model.W, model.W] = c.pad_max_turn_rate ** 2
         P[model.B, model.B] = np.eye(2) * c.initial_bias_sigma ** 2
         P[model.S, model.S] = c.initial_scale_sigma ** 2
         delay, sigma = self._measured_delay or (c.vision_delay, c.vision_delay_sigma)
@@ -401,8 +426,8 @@ class LandingFilter:
             return self._tally(f'{entry.kind}_rejected', first)
         if entry.decision == 'force':
             self._tally(f'{entry.kind}_forced', first)
-            if entry.kind == 'vision':  # the pad moved (or was misplaced at the start): start over from this fix
-                self._restart_position(z, R)
+            if entry.kind == 'vision':  # the pad was moved (or misplaced at the start): put it where this fix says
+                self._move_pad(z, R)
                 return 'vision_forced'
             Hp = np.linalg.pinv(H)  # widen the covariance so this measurement is believed
             self.ekf.P = self.ekf.P + Hp @ np.outer(y, y) @ Hp.T
@@ -428,22 +453,43 @@ class LandingFilter:
         self._rejections[kind] = 0
         return 'force'
 
-    def _restart_position(self, z: np.ndarray, R: np.ndarray) -> None:
-        """Position and yaw offset from the fix, uncorrelated with the rest; velocity and bias are kept."""
-        x, P = self.ekf.x, self.ekf.P
-        x[model.P] = z[:3] + x[model.V] * x[model.D]  # the fix shows where the drone was d ago
-        states = (0, 1, 2, O) if len(z) == 4 else (0, 1, 2)  # a position-only fix keeps the offset
-        for i in states:
-            P[i, :] = 0.0
-            P[:, i] = 0.0
-        P[0:3, 0:3] = R[0:3, 0:3]
-        if len(z) == 4:
-            x[O], P[O, O] = z[3], R[3, 3]
+    def _move_pad(self, z: np.ndarray, R: np.ndarray) -> None:
+        """The pad where the fix puts it from the drone, and its yaw from the fix's (a position-only fix keeps
+        it), the height from the fix; the drone's odometry, the pad's motion and the rest kept. Linearised as
+        x' = g(x, z), so the drone against the pad is as certain as the fix, whatever odom's own drift."""
+        x = self.ekf.x
+        d = x[model.D]
+        with_yaw = len(z) == 4
+        theta = -z[3] if with_yaw else x[PSI] - x[model.W] * d  # the pad's yaw at the capture
+        seen = model.rz2(theta) @ z[:2]
+        Gx, Gz = np.eye(N), np.zeros((N, len(z)))
+        Gx[model.C, :] = 0.0
+        Gx[model.C, 0:2], Gx[model.C, 3:5], Gx[model.C, model.U] = np.eye(2), -d * np.eye(2), d * np.eye(2)
+        Gz[model.C, 0:2] = -model.rz2(theta)
+        Gx[2, :], Gz[2, 2], Gx[2, 5] = 0.0, 1.0, d
+        if with_yaw:
+            Gx[PSI, :], Gx[PSI, model.W], Gz[PSI, 3] = 0.0, d, -1.0
+            Gz[model.C, 3] = model.perp(seen)
+        else:
+            Gx[model.C, PSI] = -model.perp(seen)
+        x[model.C] = x[0:2] - x[3:5] * d - seen + x[model.U] * d  # the fix shows the drone d ago
+        x[2] = z[2] + x[5] * d
+        x[PSI] = model.wrap(theta + x[model.W] * d)
+        P = Gx @ self.ekf.P @ Gx.T + Gz @ R @ Gz.T
+        # A pad that may move and was not where its motion should have taken it (a robot that set off, turned or
+        # stopped): its motion is learnt again from the fixes that follow, from the start's uncertainty.
+        c = self.config
+        for states, sigma in ((model.U, c.pad_max_speed), (model.E, c.pad_max_accel if c.pad_max_speed else 0.0)):
+            if sigma > 0.0:
+                P[states, :] = 0.0
+                P[:, states] = 0.0
+                P[states, states] = np.eye(P[states, states].shape[0]) * sigma ** 2
+        self.ekf.P = P
 
     def _update(self, y: np.ndarray, H: np.ndarray, R: np.ndarray) -> None:
         x = self.ekf.x
         self.ekf.update(y + H @ x, lambda _x: H, lambda _x: H @ _x, R)
-        self.ekf.x[O] = model.wrap(self.ekf.x[O])
+        self.ekf.x[PSI] = model.wrap(self.ekf.x[PSI])
 
     def _observed(self, entry: _Entry) -> tuple[np.ndarray, np.ndarray]:
         """The measurement and its noise. A fix's yaw becomes the yaw offset against the IMU sample nearest its
@@ -479,10 +525,12 @@ class LandingFilter:
         sample = self._imu_near(t0)
         c = self.config
         with_force = sample is not None and sample.force is not None
+        noise = model.Noise(c.accel_noise if with_force else c.accel_noise_without_imu, c.offset_noise,
+                            c.bias_noise, c.delay_noise, c.scale_noise,
+                            c.pad_jerk_noise if c.pad_max_speed > 0 else 0.0,
+                            c.pad_turn_noise if c.pad_max_turn_rate > 0 else 0.0)
         x1, F, Q = model.transition(x, t1 - t0, sample.attitude if sample else None,
-                                    sample.force if with_force else None,
-                                    c.accel_noise if with_force else c.accel_noise_without_imu, c.offset_noise,
-                                    c.bias_noise, c.delay_noise, c.scale_noise)
+                                    sample.force if with_force else None, noise)
         return x1, F @ P @ F.T + Q
 
     def _imu_near(self, t: float) -> ImuSample | None:

@@ -55,17 +55,19 @@ class FilterEstimator:
         est = self.filter.estimate(t)
         if est is None:
             return None
-        return est.position, est.velocity, float(np.sqrt(np.trace(est.P[0:3, 0:3])))
+        return est.position, est.velocity, float(np.sqrt(np.trace(est.relative_covariance()[0])))
 
 
 def run(estimator, trajectory: Trajectory, events: list[Event], rate: float = 50.0) -> Track:
-    """Feed events in arrival order; every 1/rate s record the output against the truth."""
+    """Feed events in arrival order; every 1/rate s record the output against the truth (the drone in the pad's
+    frame: a Carried flight's in_pad)."""
+    truth = getattr(trajectory, 'in_pad', trajectory)
     track, next_out = Track(), 0.0
     for event in events:
         while event.arrival >= next_out:
             out = estimator.output(next_out)
             if out is not None:
-                p, v, _, _ = trajectory(next_out)
+                p, v, _, _ = truth(next_out)
                 track.t.append(next_out)
                 track.position.append(out[0])
                 track.velocity.append(out[1])

@@ -1,6 +1,7 @@
 """Generated flights with exact truth, and the sensor streams an AR.Drone would give along them: IMU attitude and
 specific force (noise), optical-flow velocity (noise, bias and scale error), sonar (noise), and vision fixes that arrive
-late, drop out and now and then jump. For the filter's tests and benchmark; no ROS here."""
+late, drop out and now and then jump. The pad may drive over the floor (Carried): the IMU and the flow see the drone's
+motion over the floor, vision the drone in the pad's frame. For the filter's tests and benchmark; no ROS here."""
 from __future__ import annotations
 
 import math
@@ -64,6 +65,46 @@ class Trajectory:
         return (self.points[k] + blend * delta, d_blend * delta, dd_blend * delta, wrap(0.3 + self.yaw_rate * t))
 
 
+class PadPath:
+    """A pad on a ground robot, over the floor from t = 0: back and forth along x (x = L sin(v t / L)), or, given a
+    radius, a circle to the left at `speed`, turning with its path."""
+
+    def __init__(self, speed: float, half_length: float = 1.0, radius: float | None = None):
+        self.speed, self.half_length, self.radius = speed, half_length, radius
+
+    def __call__(self, t: float) -> tuple[np.ndarray, float]:
+        """The pad's position (x, y) and yaw over the floor at t."""
+        if self.radius is None:
+            L = self.half_length
+            return np.array([L * math.sin(self.speed * t / L), 0.0]), 0.0
+        theta = self.speed * t / self.radius
+        return self.radius * np.array([math.sin(theta), 1.0 - math.cos(theta)]), theta
+
+
+class Carried:
+    """A drone's path relative to a moving pad (in the pad's frame), and the same path over the floor, which the IMU
+    and the flow see; the floor's derivatives are taken numerically (the paths are smooth)."""
+
+    def __init__(self, relative: Trajectory, pad: PadPath):
+        self.relative, self.pad, self.times = relative, pad, relative.times
+
+    def _floor(self, t: float) -> tuple[np.ndarray, float]:
+        p, _, _, yaw = self.relative(t)
+        xy, pad_yaw = self.pad(t)
+        c, s = math.cos(pad_yaw), math.sin(pad_yaw)
+        return np.array([xy[0] + c * p[0] - s * p[1], xy[1] + s * p[0] + c * p[1], p[2]]), wrap(yaw + pad_yaw)
+
+    def __call__(self, t: float):
+        """Position, velocity, acceleration and yaw over the floor at t."""
+        h = 1e-3
+        (before, _), (now, yaw), (after, _) = self._floor(t - h), self._floor(t), self._floor(t + h)
+        return now, (after - before) / (2 * h), (after - 2 * now + before) / (h * h), yaw
+
+    def in_pad(self, t: float):
+        """The truth vision sees: position, velocity and acceleration in the pad's frame, and the yaw there."""
+        return self.relative(t)
+
+
 def attitude_for(acceleration: np.ndarray, yaw: float) -> tuple[float, float]:
     """Roll and pitch that point the thrust along acceleration + g (a multirotor's only way to accelerate)."""
     n = acceleration + (0.0, 0.0, G)
@@ -97,6 +138,7 @@ def sensor_events(trajectory: Trajectory, duration: float, config: SensorConfig,
     """Every message of the flight, sorted by arrival."""
     rng = np.random.default_rng(seed)
     events = []
+    seen = getattr(trajectory, 'in_pad', trajectory)  # what vision sees: the floor's path unless the pad moves
     for t in np.arange(0.0, duration, 1.0 / config.imu_rate):
         p, v, a, yaw = trajectory(t)
         roll, pitch = attitude_for(a, yaw)
@@ -110,17 +152,18 @@ def sensor_events(trajectory: Trajectory, duration: float, config: SensorConfig,
             flow = (heading.T @ v) * (1.0 + config.flow_scale, 1.0 + config.flow_scale, 1.0)
             flow = flow + (*config.flow_bias, 0.0) + rng.normal(0, config.flow_sigma, 3)
             events.append(Event(t, t, 'velocity', (flow,)))
-        if _due(t, config.sonar_rate, config.imu_rate):
+        if _due(t, config.sonar_rate, config.imu_rate):  # the pad is a flat sheet on the robot: the floor's height
             events.append(Event(t, t, 'sonar', (p[2] / (math.cos(roll) * math.cos(pitch)) +
                                                 rng.normal(0, config.sonar_sigma),)))
         if _due(t, config.vision_rate, config.imu_rate) and not any(a0 <= t < a1 for a0, a1 in config.dropouts):
-            fix = p + rng.normal(0, config.vision_sigma, 3)
+            in_pad, _, _, yaw_in_pad = seen(t)
+            fix = in_pad + rng.normal(0, config.vision_sigma, 3)
             if any(abs(t - o) < 0.5 / config.vision_rate for o in config.outliers):
                 fix = fix + (0.6, -0.4, 0.0)
             cov = np.diag([config.vision_sigma ** 2] * 3 + [config.vision_yaw_sigma ** 2])
             arrival = t + max(rng.uniform(*config.vision_latency), config.stamp_lag + 0.075)  # never before its stamp
             events.append(Event(arrival, t + config.stamp_lag, 'vision',
-                                (fix, wrap(yaw + rng.normal(0, config.vision_yaw_sigma)), cov)))
+                                (fix, wrap(yaw_in_pad + rng.normal(0, config.vision_yaw_sigma)), cov)))
     return sorted(events, key=lambda e: (e.arrival, e.kind != 'imu'))
 
 

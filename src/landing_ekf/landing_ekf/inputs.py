@@ -32,6 +32,7 @@ class NodeConfig:
     attitude_variance: float = param(1e-4, 'roll and pitch variance reported in the pose', unit='rad^2', low=1e-9,
                                      high=1.0)
     pad_frame: str = param('landing_pad', 'frame of the pose')
+    odom_frame: str = param('odom', "frame the drone and the pad move in (landing/pad's, the root of /tf)")
     base_frame: str = param('base_link', 'child frame of landing/odom')
 
 
@@ -200,22 +201,67 @@ class FilterInputs:
             return None
         return odometry_fields(est, attitude_variance)
 
+    def pad(self, now: float) -> PadFields | None:
+        """landing/pad at now, or None when landing/odom has none either (not started, no recent attitude)."""
+        est = self.filter.estimate(now)
+        return None if est is None or est.attitude is None else pad_fields(est)
+
 
 def odometry_fields(est: Estimate, attitude_variance: float) -> OdometryFields:
-    """The estimate as REP-105 odometry: the pose in landing_pad, the twist in base_link."""
+    """The estimate as REP-105 odometry of the drone in landing_pad: the pose in the pad's frame, the twist (against
+    the pad under it) in base_link."""
     att = est.attitude
-    yaw = model.wrap(att.yaw + est.x[model.O])
+    yaw = model.wrap(att.yaw - est.x[model.PSI])
     R = model.rotation(att.roll, att.pitch, yaw)
+    position, velocity = est.position, est.velocity
+    p_cov, v_cov, p_yaw = est.relative_covariance()
     cov = np.zeros((6, 6))
-    cov[0:3, 0:3] = est.P[0:3, 0:3]
-    cov[0:3, 5] = cov[5, 0:3] = est.P[0:3, model.O]
+    cov[0:3, 0:3] = p_cov
+    cov[0:3, 5] = cov[5, 0:3] = p_yaw
     cov[3, 3] = cov[4, 4] = attitude_variance
-    cov[5, 5] = est.P[model.O, model.O]
+    cov[5, 5] = est.P[model.PSI, model.PSI]
     tcov = np.zeros((6, 6))
-    tcov[0:3, 0:3] = R.T @ est.P[model.V, model.V] @ R
+    tcov[0:3, 0:3] = R.T @ v_cov @ R
     tcov[3, 3] = tcov[4, 4] = tcov[5, 5] = 1e-4
     orientation = tuple(float(v) for v in Rotation.from_matrix(R).as_quat())
-    return OdometryFields(np.asarray(est.position, float), orientation, cov, R.T @ est.velocity, tcov)
+    return OdometryFields(np.asarray(position, float), orientation, cov, R.T @ velocity, tcov)
+
+
+@dataclass
+class PadFields:
+    """landing/pad's content: the pad in odom (x, y on the floor, yaw) with covariance, its velocity in its own axes
+    and turn rate with covariance; and the drone in odom (the odom -> base_link transform)."""
+
+    position: np.ndarray        # odom, z = 0
+    yaw: float
+    pose_covariance: np.ndarray
+    linear: np.ndarray          # landing_pad's axes
+    turn_rate: float
+    twist_covariance: np.ndarray
+    drone_position: np.ndarray  # odom
+    drone_orientation: tuple    # x, y, z, w
+
+
+def pad_fields(est: Estimate) -> PadFields:
+    """The pad's state as REP-105 odometry of landing_pad in odom, and the drone's place in odom."""
+    x, P = est.x, est.P
+    psi = float(x[model.PSI])
+    Rt = model.rz2(psi).T
+    cov = np.zeros((6, 6))
+    cov[0:2, 0:2] = P[model.C, model.C]
+    cov[0:2, 5] = cov[5, 0:2] = P[model.C, model.PSI]
+    cov[2, 2] = cov[3, 3] = cov[4, 4] = 1e-6  # on the floor, level
+    cov[5, 5] = P[model.PSI, model.PSI]
+    tcov = np.zeros((6, 6))
+    tcov[0:2, 0:2] = Rt @ P[model.U, model.U] @ Rt.T
+    tcov[0:2, 5] = tcov[5, 0:2] = Rt @ P[model.U, model.W]
+    tcov[2, 2] = tcov[3, 3] = tcov[4, 4] = 1e-6
+    tcov[5, 5] = P[model.W, model.W]
+    att = est.attitude
+    drone = model.rotation(att.roll, att.pitch, att.yaw)  # odom's yaw is the IMU's
+    return PadFields(np.array([*x[model.C], 0.0]), psi, cov, np.array([*(Rt @ x[model.U]), 0.0]), float(x[model.W]),
+                     tcov, np.asarray(x[model.Q], float).copy(),
+                     tuple(float(v) for v in Rotation.from_matrix(drone).as_quat()))
 
 
 def odometry_message(odom: OdometryFields, angular: tuple, stamp, pad_frame: str, base_frame: str) -> Odometry:
@@ -229,4 +275,18 @@ def odometry_message(odom: OdometryFields, angular: tuple, stamp, pad_frame: str
     msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in odom.linear)
     msg.twist.twist.angular.x, msg.twist.twist.angular.y, msg.twist.twist.angular.z = angular
     msg.twist.covariance = [float(v) for v in odom.twist_covariance.reshape(-1)]
+    return msg
+
+
+def pad_message(pad: PadFields, stamp, odom_frame: str, pad_frame: str) -> Odometry:
+    """landing/pad as the node publishes it: the pad in odom, its twist in its own axes, stamped and framed."""
+    msg = Odometry()
+    msg.header.stamp, msg.header.frame_id, msg.child_frame_id = stamp, odom_frame, pad_frame
+    pose = msg.pose.pose
+    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in pad.position)
+    pose.orientation.z, pose.orientation.w = math.sin(pad.yaw / 2), math.cos(pad.yaw / 2)
+    msg.pose.covariance = [float(v) for v in pad.pose_covariance.reshape(-1)]
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in pad.linear)
+    msg.twist.twist.angular.z = pad.turn_rate
+    msg.twist.covariance = [float(v) for v in pad.twist_covariance.reshape(-1)]
     return msg

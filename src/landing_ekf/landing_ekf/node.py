@@ -1,9 +1,11 @@
-"""ROS 2 node: aruco_pose/pose_with_covariance, ardrone/imu, ardrone/velocity, ardrone/sonar -> landing/odom, with
-the same pose as /tf (landing_pad -> base_link) and the flown path on landing/path.
+"""ROS 2 node: aruco_pose/pose_with_covariance, ardrone/imu, ardrone/velocity, ardrone/sonar -> landing/odom and
+landing/pad, with /tf (odom -> base_link, odom -> landing_pad) and the flown path on landing/path.
 
 landing/odom (nav_msgs/Odometry, landing_pad -> base_link) is published at a fixed rate once the filter has seen the
-pad: the pose with its covariance (roll and pitch from the IMU), and as REP-105 asks the twist in base_link. Every
-message is checked first; what fails is counted and warned about (at most once a second per reason), never fused.
+pad: the pose with its covariance (roll and pitch from the IMU), and as REP-105 asks the twist in base_link (the
+drone's velocity against the pad under it). landing/pad (odom -> landing_pad) is the pad's own state: where it is,
+its velocity (in its own axes) and turn rate, with covariances; a still pad reads still. Every message is checked
+first; what fails is counted and warned about (at most once a second per reason), never fused.
 """
 from __future__ import annotations
 
@@ -24,12 +26,12 @@ from tf2_msgs.msg import TFMessage
 from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
 
-from .display import PATH_EVERY, FlownPath, odometry_transform
-from .inputs import FilterInputs, filter_config, odometry_message, parameter_specs
+from .display import PATH_EVERY, FlownPath, drone_transform, odometry_transform
+from .inputs import FilterInputs, filter_config, odometry_message, pad_message, parameter_specs
 
 
 class LandingEkfNode(Node):
-    """The filter as a node: vision, IMU, flow and sonar in, landing/odom, /tf and the path out."""
+    """The filter as a node: vision, IMU, flow and sonar in, landing/odom, landing/pad, /tf and the path out."""
     def __init__(self, **kwargs):
         super().__init__('landing_ekf', **kwargs)
         self.parameters = NodeParameters(self, parameter_specs(), on_change=self._reconfigure, check=filter_config)
@@ -42,6 +44,7 @@ class LandingEkfNode(Node):
         self.counters = self.inputs.counters
         self.p = p
         self.odom_pub = self.create_publisher(Odometry, 'landing/odom', 10)
+        self.pad_pub = self.create_publisher(Odometry, 'landing/pad', 10)
         self.tf_pub = self.create_publisher(TFMessage, '/tf', 100)  # tf2's broadcaster QoS
         self.path_pub = self.create_publisher(Path, 'landing/path', 1)
         self.delay_pub = self.create_publisher(Float64, 'landing_ekf/vision_delay', 10)
@@ -130,16 +133,20 @@ class LandingEkfNode(Node):
     # Output -------------------------------------------------------------------------------------------------------
 
     def publish(self) -> None:
-        """landing/odom, the TF and the path at the output rate."""
+        """landing/odom, landing/pad, the TF and the path at the output rate."""
         now_time = self.get_clock().now()
-        odom = self.inputs.odometry(now_time.nanoseconds * 1e-9, self.p['attitude_variance'],
-                                    self.p['attitude_max_age'])
+        now = now_time.nanoseconds * 1e-9
+        odom = self.inputs.odometry(now, self.p['attitude_variance'], self.p['attitude_max_age'])
         if odom is None:
             return
         msg = odometry_message(odom, self.inputs.angular, now_time.to_msg(), self.p['pad_frame'],
                                self.p['base_frame'])
         self.odom_pub.publish(msg)
-        self.tf_pub.publish(TFMessage(transforms=[odometry_transform(msg)]))
+        pad = self.inputs.pad(now)
+        pad_msg = pad_message(pad, msg.header.stamp, self.p['odom_frame'], self.p['pad_frame'])
+        self.pad_pub.publish(pad_msg)
+        drone = drone_transform(pad_msg.header, self.p['base_frame'], pad.drone_position, pad.drone_orientation)
+        self.tf_pub.publish(TFMessage(transforms=[odometry_transform(pad_msg), drone]))
         if self.path.add(msg) and self.path.kept % PATH_EVERY == 1 and self.path_pub.get_subscription_count():
             self.path_pub.publish(self.path.message())
 

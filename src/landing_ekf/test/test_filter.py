@@ -6,7 +6,8 @@ import pytest
 
 from landing_ekf import model
 from landing_ekf.filter import FilterConfig, ImuSample, LandingFilter
-from landing_ekf.flights import Event, SensorConfig, approach_flight, cruise_flight, sensor_events
+from landing_ekf.flights import (Carried, Event, PadPath, SensorConfig, Trajectory, approach_flight, cruise_flight,
+                                 sensor_events)
 from landing_ekf.model import Attitude
 from landing_ekf.flight_runs import FilterEstimator, in_view, run
 
@@ -101,13 +102,14 @@ def test_uninitialised_until_vision_and_too_old_measurements_are_counted():
     assert not f.initialised
 
 
-@pytest.mark.parametrize('yaw_offset', [0.0, 1.0, -2.5])
-def test_jacobians_match_finite_differences(yaw_offset):
+@pytest.mark.parametrize('pad_yaw', [0.0, 1.0, -2.5])
+def test_jacobians_match_finite_differences(pad_yaw):
     rng = np.random.default_rng(0)
     x = rng.normal(0, 1, model.N)
-    x[model.O] = yaw_offset
+    x[model.PSI] = pad_yaw
     att = Attitude(0.1, -0.05, 0.4)
     force = np.array([0.3, -0.2, 9.9])
+    noise = model.Noise(1.0, 0.1, 0.1, pad_jerk=0.3, pad_turn=0.1)
 
     def numeric(fun):
         cols = []
@@ -117,14 +119,17 @@ def test_jacobians_match_finite_differences(yaw_offset):
             cols.append((fun(x + dx) - fun(x - dx)) / 2e-6)
         return np.column_stack(cols)
 
-    _, F, _ = model.transition(x, 0.05, att, force, 1.0, 0.1, 0.1)
-    np.testing.assert_allclose(F, numeric(lambda s: model.transition(s, 0.05, att, force, 1, .1, .1)[0]), atol=1e-6)
+    _, F, _ = model.transition(x, 0.05, att, force, noise)
+    np.testing.assert_allclose(F, numeric(lambda s: model.transition(s, 0.05, att, force, noise)[0]), atol=1e-6)
     _, H = model.velocity_model(x, att)
     np.testing.assert_allclose(H, numeric(lambda s: model.velocity_model(s, att)[0]), atol=1e-6)
     _, H = model.sonar_model(x, att)
     np.testing.assert_allclose(H, numeric(lambda s: model.sonar_model(s, att)[0]), atol=1e-6)
     _, H = model.vision_model(x)
     np.testing.assert_allclose(H, numeric(lambda s: model.vision_model(s)[0]), atol=1e-6)
+    _, _, Hp, Hv = model.relative(x)
+    np.testing.assert_allclose(Hp, numeric(lambda s: model.relative(s)[0]), atol=1e-6)
+    np.testing.assert_allclose(Hv, numeric(lambda s: model.relative(s)[1]), atol=1e-6)
 
 
 def test_attitude_from_quaternion_round_trip():
@@ -137,16 +142,16 @@ def test_attitude_from_quaternion_round_trip():
     assert math.isclose(model.wrap(3 * math.pi), math.pi) or math.isclose(model.wrap(3 * math.pi), -math.pi)
 
 
-def test_a_fix_far_from_any_imu_sample_corrects_the_position_and_leaves_the_yaw_offset():
+def test_a_fix_far_from_any_imu_sample_corrects_the_position_and_leaves_the_pad_yaw():
     f = LandingFilter()
     f.add_imu(ImuSample(0.0, Attitude(0.0, 0.0, 0.2), np.array([0.0, 0.0, model.G])))
     _start(f, 0.05, (1.0, 2.0, 0.8), 0.5, np.diag([1e-2] * 3 + [1e-3]))
-    offset = f.ekf.x[model.O]
+    pad_yaw = f.ekf.x[model.PSI]
     # 0.5 s later with no IMU sample near it (navdata lost): the yaw it carries cannot be compared with anything.
     assert f.add_vision(0.55, (1.1, 2.0, 0.8), 2.0, np.diag([1e-4] * 3 + [1e-3])) == 'vision_fused'
     assert f.counters['vision_position_only'] == 1
     assert f.estimate(0.55).position[0] == pytest.approx(1.1, abs=0.02)
-    assert f.ekf.x[model.O] == pytest.approx(offset, abs=1e-6)
+    assert f.ekf.x[model.PSI] == pytest.approx(pad_yaw, abs=1e-3)  # its 2 rad unused: the position alone
 
 
 def test_measurements_fused_again_after_a_late_fix_are_counted_once():
@@ -261,3 +266,54 @@ def test_a_measured_delay_replaces_the_filters_and_the_fixes_no_longer_teach_it(
     f.add_imu(ImuSample(10.0, Attitude(0.0, 0.0, 0.0), np.array([0.0, 0.0, model.G])))
     _start(f, 10.0, (0.0, 0.0, 1.0), 0.0, np.diag([1e-4] * 4))
     assert f.vision_delay == 0.25 and f.ekf.P[model.D, model.D] == pytest.approx(0.02 ** 2)
+
+
+def _over_a_moving_pad(pad, config, seed=7):
+    """The drone following a pad on a ground robot, 0.8 m over it with a wiggle, and the marker lost for a second
+    (as long as the touchdown flies blind)."""
+    relative = Trajectory([(0.0, (-0.3, 0.2, 0.8)), (4.0, (0.1, -0.1, 0.8)), (8.0, (0.0, 0.0, 0.7)),
+                           (12.0, (0.05, 0.0, 0.7))])
+    flight = Carried(relative, pad)
+    sensors = SensorConfig(dropouts=[(9.0, 10.0)], stamp_lag=0.06)
+    estimator = FilterEstimator(config)
+    a, err = _errors(run(estimator, flight, sensor_events(flight, 12.0, sensors, seed=seed)))
+    return estimator, a, err, in_view(a['t'], sensors, settle=3.0)
+
+
+@pytest.mark.parametrize('pad', [PadPath(0.5), PadPath(0.5, radius=1.5)], ids=['line', 'circle'])
+def test_a_moving_pad_is_followed_and_predicted_through_a_dropout(pad):
+    """A pad driving at 0.5 m/s, along a line (slowing down to turn back: up to 0.25 m/s^2) or round a circle
+    (turning 0.33 rad/s): its velocity, acceleration and turn rate are learnt from the fixes, and through a second
+    without the marker the pad is where its motion carries it. The still-pad filter is centimetres off even while
+    it sees the marker (it reads the pad's motion as the drone's)."""
+    moving = FilterConfig(pad_max_speed=1.0, pad_max_turn_rate=0.5)
+    estimator, a, err, seen = _over_a_moving_pad(pad, moving)
+    assert np.sqrt(np.mean(err[seen] ** 2)) < 0.02
+    end = np.searchsorted(a['t'], 10.0) - 1
+    assert err[end] < 0.08 and err[end] < 3 * a['sigma'][end]
+    _, pad_yaw = pad(12.0)
+    est = estimator.filter.estimate(12.0)
+    true_velocity = (np.array(pad(12.0 + 1e-4)[0]) - np.array(pad(12.0 - 1e-4)[0])) / 2e-4
+    miss = est.x[model.U] - model.rz2(est.x[model.PSI] - pad_yaw) @ true_velocity  # odom is turned by the IMU's yaw
+    x = est.x
+    assert np.linalg.norm(miss) < 0.15 and miss @ np.linalg.solve(est.P[model.U, model.U], miss) < 9.0
+    assert x[model.W] == pytest.approx(0.0 if pad.radius is None else 0.5 / 1.5, abs=0.05)
+
+    _, _, still_err, _ = _over_a_moving_pad(pad, FilterConfig())
+    assert np.sqrt(np.mean(still_err[seen] ** 2)) > 0.05
+
+
+def test_a_still_pad_reads_still_when_it_may_move():
+    """Declared as a pad that may move (1 m/s, 0.5 rad/s), a still pad's estimated velocity and turn rate stay within
+    their noise of zero. The drone's estimate is less sure than with the still model (its velocity against the pad
+    now rests on the fixes, not on the flow), but still within 2 cm."""
+    trajectory = cruise_flight(speed=0.4, duration=14.0)
+    config = SensorConfig(stamp_lag=0.06)
+    events = sensor_events(trajectory, 14.0, config, seed=8)
+    moving = FilterEstimator(FilterConfig(pad_max_speed=1.0, pad_max_turn_rate=0.5))
+    a, err = _errors(run(moving, trajectory, events))
+    x, P = moving.filter.ekf.x, moving.filter.ekf.P
+    assert np.all(np.abs(x[model.U]) < 3 * np.sqrt(np.diag(P[model.U, model.U])))
+    assert abs(x[model.W]) < 3 * math.sqrt(P[model.W, model.W]) and abs(x[model.W]) < 0.05
+    seen = in_view(a['t'], config)
+    assert np.sqrt(np.mean(err[seen] ** 2)) < 0.02

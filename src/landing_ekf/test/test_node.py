@@ -124,20 +124,26 @@ def test_live_flight_gives_odometry_close_to_the_truth(graph):
 
 
 def _check_tf_and_path(odom, tf, paths):
-    """Every /tf message is the pose of the landing/odom of its stamp (landing_pad -> base_link), and landing/path
-    holds those poses, 0.1 s apart, oldest first."""
+    """Every /tf message holds odom -> landing_pad and odom -> base_link, whose composition is the pose of the
+    landing/odom of its stamp (landing_pad -> base_link); and landing/path holds those poses, 0.1 s apart, oldest
+    first."""
     by_stamp = {Time.from_msg(m.header.stamp).nanoseconds: m.pose.pose for m in odom}
     matched = 0
     for message in tf:
-        (t,) = message.transforms
-        assert (t.header.frame_id, t.child_frame_id) == ('landing_pad', 'base_link')
-        pose = by_stamp.get(Time.from_msg(t.header.stamp).nanoseconds)
+        pad, drone = message.transforms
+        assert (pad.header.frame_id, pad.child_frame_id) == ('odom', 'landing_pad')
+        assert (drone.header.frame_id, drone.child_frame_id) == ('odom', 'base_link')
+        pose = by_stamp.get(Time.from_msg(pad.header.stamp).nanoseconds)
         if pose is None:
             continue  # its odometry was not taken (a busy machine): the transforms that were are compared
         matched += 1
-        assert (t.transform.translation.x, t.transform.translation.y, t.transform.translation.z) == \
-            (pose.position.x, pose.position.y, pose.position.z)
-        assert t.transform.rotation == pose.orientation
+        in_pad = _as_matrix(pad.transform).T @ (_vector(drone.transform.translation) -
+                                                _vector(pad.transform.translation))
+        np.testing.assert_allclose(in_pad, _vector(pose.position), atol=1e-9)
+        turned = Rotation.from_quat(_quat(pad.transform.rotation)).inv() * Rotation.from_quat(
+            _quat(drone.transform.rotation))
+        np.testing.assert_allclose(turned.as_matrix(), Rotation.from_quat(_quat(pose.orientation)).as_matrix(),
+                                   atol=1e-9)
     assert matched > 100
     assert paths, 'no landing/path'
     path = paths[-1]
@@ -146,6 +152,18 @@ def _check_tf_and_path(odom, tf, paths):
     assert np.all(np.diff(stamps) >= 0.099e9)
     kept = [p for p in path.poses if Time.from_msg(p.header.stamp).nanoseconds in by_stamp]
     assert len(kept) > 20 and all(p.pose == by_stamp[Time.from_msg(p.header.stamp).nanoseconds] for p in kept)
+
+
+def _vector(v) -> np.ndarray:
+    return np.array([v.x, v.y, v.z])
+
+
+def _quat(q) -> np.ndarray:
+    return np.array([q.x, q.y, q.z, q.w])
+
+
+def _as_matrix(transform) -> np.ndarray:
+    return Rotation.from_quat(_quat(transform.rotation)).as_matrix()
 
 
 def test_bad_messages_are_rejected_counted_and_survived(graph):
