@@ -2,7 +2,7 @@
 # ground robot from the first flight command: line at 0.5 m/s (back and forth, 1 m each side of the start). The
 # drone's flow is over the floor, the landing error from the pad's centre where the pad is at touchdown
 # (docs/simulator.md).
-pad: paper_130mm.yaml
+pad: robot_130mm.yaml
 start: [-2.3, -1.5, 0.75]
 yaw: 0.58
 seed: 0

@@ -1,4 +1,6 @@
-"""Landing pads: one or more ArUco markers lying flat on the pad, read from YAML and checked field by field."""
+"""Landing pads: one or more ArUco markers lying flat on the pad, read from YAML and checked field by field; and, for a
+pad carried by a ground robot, how fast the robot may drive and turn (`carrier`: landing_ekf's pad_max_speed,
+pad_max_turn_rate and pad_max_accel; no carrier, a pad that stays where it is)."""
 from __future__ import annotations
 
 import math
@@ -33,11 +35,27 @@ class PadMarker:
 
 
 @dataclass(frozen=True)
+class Carrier:
+    """The ground robot a pad rides on: its top speed (m/s), turn rate (rad/s) and acceleration (m/s^2)."""
+
+    max_speed: float
+    max_turn_rate: float = 0.0
+    max_accel: float = 0.5
+
+    def filter_parameters(self) -> dict[str, float]:
+        """landing_ekf's parameters for a pad on this carrier."""
+        return {'pad_max_speed': self.max_speed, 'pad_max_turn_rate': self.max_turn_rate,
+                'pad_max_accel': self.max_accel}
+
+
+@dataclass(frozen=True)
 class Pad:
-    """A landing pad: the dictionary its markers come from and the markers themselves."""
+    """A landing pad: the dictionary its markers come from, the markers themselves, and what carries it (None: it
+    lies still)."""
 
     dictionary: str
     markers: tuple[PadMarker, ...]
+    carrier: Carrier | None = None
 
     def marker(self, marker_id: int) -> PadMarker | None:
         """The pad's marker of this id, or None."""
@@ -86,7 +104,7 @@ def pad_from_dict(data) -> Pad:
     """A Pad from its parsed YAML; raises PadError naming the first bad field."""
     if not isinstance(data, dict):
         raise PadError('pad: expected a mapping with dictionary and markers')
-    unknown = set(data) - {'dictionary', 'markers'}
+    unknown = set(data) - {'dictionary', 'markers', 'carrier'}
     if unknown:
         raise PadError(f'pad: unknown key(s) {sorted(unknown)}')
     name = data.get('dictionary', 'DICT_ARUCO_ORIGINAL')
@@ -100,7 +118,25 @@ def pad_from_dict(data) -> Pad:
         if m.id in seen:
             raise PadError(f'markers[{i}].id: duplicate id {m.id}')
         seen.add(m.id)
-    return Pad(name, markers)
+    return Pad(name, markers, _carrier(data['carrier']) if 'carrier' in data else None)
+
+
+def _carrier(entry) -> Carrier:
+    limits = {'max_speed': (0.0, 5.0), 'max_turn_rate': (0.0, 5.0), 'max_accel': (0.0, 10.0)}
+    if not isinstance(entry, dict) or 'max_speed' not in entry:
+        raise PadError('carrier: expected a mapping with max_speed (m/s), and max_turn_rate (rad/s) and max_accel '
+                       '(m/s^2) if it turns or speeds up')
+    unknown = set(entry) - set(limits)
+    if unknown:
+        raise PadError(f'carrier: unknown key(s) {sorted(unknown)}')
+    values = {}
+    for key, value in entry.items():
+        number = _number(value, f'carrier.{key}')
+        low, high = limits[key]
+        if not low <= number <= high:
+            raise PadError(f'carrier.{key}: expected {low}-{high}, got {number}')
+        values[key] = number
+    return Carrier(**values)
 
 
 def load_pad(path: str | Path) -> Pad:

@@ -38,6 +38,7 @@ from std_msgs.msg import Empty
 from std_srvs.srv import Trigger
 
 from . import domains, replay
+from .carrier import carrier_arguments, configured_pad
 from .monitor import Monitor
 from .run_report import report
 from .processes import ProcessGroup, executable, free_ports, graph_environment, join_graph
@@ -293,7 +294,8 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
     commands['driver'] = [executable('ardrone_driver', 'ardrone_driver'), *ros, *driver, '-p', 'commander_only:=true']
     commands['aruco_pose'] = [executable('aruco_pose', 'aruco_pose_node'), *ros] + (
         ['-p', f'pad_file:={pad}'] if pad else [])
-    commands['landing_ekf'] = [executable('landing_ekf', 'landing_ekf_node'), *ros]
+    commands['landing_ekf'] = [executable('landing_ekf', 'landing_ekf_node'), *ros,
+                               *carrier_arguments(pad or configured_pad(params))]
     commands['landing_controller'] = [executable('landing_controller', 'landing_controller_node'), *ros]
     return commands
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 from aruco_pose.frames import quaternion_xyzw
+from aruco_pose.pad import PadError
 from aruco_pose.stream import PARAMETERS as ARUCO_PARAMETERS
 from aruco_pose.stream import ImageStream, ParameterError, stamp_ns
 from landing_bag.bagfile import TYPESTORE, Bag, decode
@@ -16,6 +17,8 @@ from landing_bag.evaluation import IMAGES, add_message, empty_series
 from landing_bag.series import Fix, Odometry
 from landing_common.parameters import Spec, problems, unknown
 from landing_ekf.inputs import FilterInputs, filter_config, parameter_specs
+
+from .carrier import carrier_parameters
 
 CAMERA_INFO = '/ardrone/camera_info'
 IMU_LOOKAHEAD = 1.0  # s of the bag an image waits for the IMU to pass its stamp, at most (the IMU may have stopped)
@@ -51,10 +54,10 @@ class Cores:
 
     def __init__(self, params_file: str | Path, pad_file: str):
         aruco = node_parameters(params_file, 'aruco_pose', ARUCO_PARAMETERS, pad_file=pad_file, imu_wait=0.0)
-        ekf = node_parameters(params_file, 'landing_ekf', parameter_specs())
         try:
+            ekf = node_parameters(params_file, 'landing_ekf', parameter_specs(), **carrier_parameters(pad_file))
             config = filter_config(ekf)
-        except ValueError as exc:
+        except (PadError, ValueError) as exc:
             raise ParameterError(str(exc)) from exc
         self.stream = ImageStream.from_parameters(aruco)
         self.inputs = FilterInputs(config, ekf['pad_frame'], ekf['max_future'], ekf['use_imu_acceleration'])
