@@ -163,7 +163,7 @@ landing_controller:
     descend_timeout: 20.0
     touchdown_timeout: 6.0
     battery_min: 0.15
-    geofence: 5.0
+    geofence: 6.0                 # m from where the landing began, on the drone's own flow (a room with a robot)
     failsafe: land
     command_rate_limit: 4.0
     euler_angle_max: 0.21   # as the driver sets it

@@ -39,8 +39,10 @@ from landing_bag.series import Command, Event, PhaseChange
 from landing_controller.parameters import controller_config
 from landing_controller.parameters import parameter_specs as controller_specs
 from landing_controller.phases import Action, LandingController
-from landing_controller.readings import altitude_of, estimate_from_odometry, flow_of, heading_of
+from landing_controller.readings import (altitude_of, estimate_from_odometry, flow_of, heading_of, pad_motion_of,
+                                         with_pad)
 from landing_ekf.inputs import odometry_message
+from landing_ekf.inputs import pad_message as pad_estimate_message
 from sensor_msgs.msg import Image
 
 from .offline import CAMERA_INFO, IMAGES, Cores, node_parameters
@@ -253,7 +255,8 @@ class Lockstep:
         if odom is None:
             return
         msg = odometry_message(odom, cores.inputs.angular, _stamp(self.t), cores.pad_frame, 'base_link')
-        self.readings['estimate'] = estimate_from_odometry(msg)
+        pad = pad_estimate_message(cores.inputs.pad(self.t), msg.header.stamp, 'odom', cores.pad_frame)
+        self.readings['estimate'] = with_pad(estimate_from_odometry(msg), pad_motion_of(pad), 0.0)
         self.series['odom'].append(odometry_row(self.t, msg))
         delay, delays = cores.inputs.filter.vision_delay, self.series['vision_delay']
         if delay is not None and (not delays or self.t - delays[-1][0] >= 1.0):  # as landing_ekf publishes it, 1 Hz

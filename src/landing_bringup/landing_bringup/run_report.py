@@ -2,6 +2,7 @@
 shows went dangerously."""
 from __future__ import annotations
 
+import bisect
 import json
 import math
 from pathlib import Path
@@ -15,9 +16,23 @@ GROUND = 0.06         # m: base_link this low is the skids on the ground
 TRUTH_GAP = 0.5       # s: a truth sample farther than this from the touchdown does not give its error
 
 
-def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -> list[str]:
+def _over_the_floor(truth: list, pad: list) -> list[tuple[float, float]]:
+    """The drone's track over the floor: the truth (in the pad's frame) placed by the pad's pose of its time (the
+    simulator's sim/pad; none: a still pad, whose frame is the floor's)."""
+    if not pad:
+        return [(r.x, r.y) for r in truth]
+    times = [p.t for p in pad]
+    track = []
+    for r in truth:
+        p = pad[max(0, bisect.bisect_right(times, r.t) - 1)]
+        c, s = math.cos(p.yaw), math.sin(p.yaw)
+        track.append((p.x + c * r.x - s * r.y, p.y + s * r.x + c * r.y))
+    return track
+
+
+def unsafe_events(s: dict, landing_error: float | None, geofence: float = 6.0) -> list[str]:
     """What the ground truth shows went dangerously: ground contact before the land command, touching down off the
-    pad, leaving the geofence, an emergency."""
+    pad, flying farther than the geofence from where it started, an emergency."""
     s = typed(s)
     truth = s['truth']
     events = []
@@ -32,9 +47,10 @@ def unsafe_events(s: dict, landing_error: float | None, geofence: float = 5.0) -
         events.append('touched the ground before the land command')
     if landing_error is not None and landing_error > UNSAFE_RADIUS:
         events.append(f'touched down {landing_error:.2f} m from the pad centre')
-    farthest = max(math.hypot(r.x, r.y) for r in truth)
+    track = _over_the_floor(truth, s.get('pad') or [])
+    farthest = max(math.hypot(x - track[0][0], y - track[0][1]) for x, y in track)
     if farthest > geofence:
-        events.append(f'flew {farthest:.1f} m from the pad')
+        events.append(f'flew {farthest:.1f} m from where it started')
     if any(r.emergency for r in truth):
         events.append('the drone went into emergency')
     return events

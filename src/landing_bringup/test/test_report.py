@@ -23,12 +23,23 @@ def test_a_clean_landing_is_safe():
 
 
 def test_ground_contact_before_the_land_command_a_miss_a_fly_away_and_an_emergency():
-    s = _series([(0, -2, -1, 0.8), (3, -1, 0, 0.05), (4, 6, 0, 0.8), (9, 0.4, 0, 0.05)],
+    s = _series([(0, -2, -1, 0.8), (3, -1, 0, 0.05), (4, 5, -1, 0.8), (9, 0.4, 0, 0.05)],
                 [(0, 'idle'), (1, 'approach'), (8.5, 'touchdown'), (9.5, 'landed')])
     s['truth'][1] = s['truth'][1]._replace(sigma=None, emergency=True)
     events = unsafe_events(s, math.hypot(0.4, 0.0))
     assert events == ['touched the ground before the land command', 'touched down 0.40 m from the pad centre',
-                      'flew 6.0 m from the pad', 'the drone went into emergency']
+                      'flew 7.0 m from where it started', 'the drone went into emergency']
+
+
+def test_the_fly_away_is_measured_over_the_floor_when_the_pad_drives_off():
+    """A drone hovering where it started while its pad drives 8 m away (the truth, in the pad's frame, goes 8 m off)
+    has not flown away; one that follows a turning pad 7 m has, though it stays over the pad."""
+    stay = _series([(0, -1, 0, 0.8), (10, -9, 0, 0.8)], [(0, 'idle'), (1, 'approach')])
+    stay['pad'] = [Odometry(0, 0, 0, 0, 0.0, 0, 0, 0), Odometry(10, 8, 0, 0, 0.0, 0, 0, 0)]
+    assert unsafe_events(stay, None) == []
+    follow = _series([(0, -1, 0, 0.8), (10, -1, 0, 0.8)], [(0, 'idle'), (1, 'approach')])
+    follow['pad'] = [Odometry(0, 0, 0, 0, 0.0, 0, 0, 0), Odometry(10, 0, 7, 0, math.pi / 2, 0, 0, 0)]
+    assert unsafe_events(follow, None) == ['flew 6.1 m from where it started']
 
 
 def test_rows_read_back_from_a_report_are_typed_again():

@@ -1,4 +1,4 @@
-"""ROS 2 node: landing/odom, ardrone/state, ardrone/battery, ardrone/sonar, ardrone/velocity, ardrone/imu -> cmd_vel,
+"""ROS 2 node: landing/odom, landing/pad, ardrone/state, ardrone/battery, ardrone/sonar, ardrone/velocity, ardrone/imu -> cmd_vel,
 ardrone/takeoff, ardrone/land, the ardrone/camera service, landing/phase; offers landing/start and landing/abort. All
 the logic is phases.py's."""
 from __future__ import annotations
@@ -19,10 +19,13 @@ from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
 from landing_common.qos import COMMANDER_QOS
 
-from .readings import altitude_of, estimate_from_odometry, flow_of, heading_of
+from .readings import PadMotion, altitude_of, estimate_from_odometry, flow_of, heading_of, pad_motion_of, with_pad
 from .parameters import controller_config, parameter_specs
 from .phases import Action, ControllerConfig, Estimate, LandingController
 
+
+
+PAD_MAX_AGE = 0.1  # s between landing/odom's stamp and landing/pad's for the pad's motion to apply (both at 50 Hz)
 
 
 class LandingControllerNode(Node):
@@ -32,6 +35,7 @@ class LandingControllerNode(Node):
         config = self._declare_parameters()
         self.controller = LandingController(config)
         self.estimate: Estimate | None = None
+        self.pad: PadMotion | None = None
         self.drone_state: str | None = None
         self.battery: float | None = None
         self.altitude: float | None = None
@@ -44,6 +48,7 @@ class LandingControllerNode(Node):
         self.phase_pub = self.create_publisher(String, 'landing/phase', 10)
         self.camera = self.create_client(SetBool, 'ardrone/camera')
         self.create_subscription(Odometry, 'landing/odom', self.on_odom, 10)
+        self.create_subscription(Odometry, 'landing/pad', self.on_pad, 10)
         self.create_subscription(String, 'ardrone/state', lambda m: setattr(self, 'drone_state', m.data), 10)
         self.create_subscription(BatteryState, 'ardrone/battery', self.on_battery, 10)
         self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, qos_profile_sensor_data)
@@ -70,6 +75,13 @@ class LandingControllerNode(Node):
             self.get_logger().warning('landing/odom with NaN or inf ignored', throttle_duration_sec=1.0)
             return
         self.estimate = estimate
+
+    def on_pad(self, msg: Odometry) -> None:
+        """landing/pad: the pad's motion, fed forward (NaN or inf ignored: a still pad)."""
+        pad = pad_motion_of(msg)
+        if pad is None:
+            self.get_logger().warning('landing/pad with NaN or inf ignored', throttle_duration_sec=1.0)
+        self.pad = pad
 
     def on_battery(self, msg: BatteryState) -> None:
         """ardrone/battery: the charge left."""
@@ -105,7 +117,8 @@ class LandingControllerNode(Node):
         """One control step: the decision's command, actions and phase published."""
         now = self.get_clock().now().nanoseconds * 1e-9
         age = None if self.imu_at is None else now - self.imu_at
-        decision = self.controller.step(now, self.estimate, self.drone_state, self.battery, self.altitude, self.flow,
+        estimate = None if self.estimate is None else with_pad(self.estimate, self.pad, PAD_MAX_AGE)
+        decision = self.controller.step(now, estimate, self.drone_state, self.battery, self.altitude, self.flow,
                                         self.heading, age)
         for action in decision.actions:
             if action is Action.TAKEOFF:

@@ -71,13 +71,22 @@ from .guidance import HOVER, Command, DroneLimits, Pid, PidGains, RateLimiter, t
 
 @dataclass
 class Estimate:
-    """What landing/odom says: position and velocity in landing_pad, yaw, horizontal position sigma, stamp."""
+    """What landing/odom says: position in landing_pad, velocity against the pad, yaw, horizontal position sigma,
+    stamp; and what landing/pad adds (zero for a still pad): the velocity of the pad's surface under the drone and
+    the pad's own acceleration (its turn bends its velocity), both in the pad's axes."""
 
     t: float
     position: np.ndarray
     velocity: np.ndarray
     yaw: float
     sigma: float
+    pad_velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    pad_accel: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+    @property
+    def ground_velocity(self) -> np.ndarray:
+        """The drone's horizontal velocity over the floor, in the pad's axes: what its tilt acts on."""
+        return self.velocity[:2] + self.pad_velocity
 
 
 @dataclass
@@ -116,8 +125,12 @@ class ControllerConfig:
                                     'the hold point', unit='m', low=0.005, high=0.5, live=True)
     touchdown_speed: float = param(0.03, 'and the drone is slower than this', unit='m/s', low=0.005, high=1.0,
                                    live=True)
-    touchdown_lead: float = param(0.3, 'the landing manoeuvre carries the velocity on about this long', unit='s',
-                                  low=0.0, high=2.0, live=True)
+    touchdown_lead: float = param(0.3, "the landing manoeuvre carries the velocity over the floor on about this long "
+                                  '(the firmware brakes to a stop as it comes down)', unit='s', low=0.0, high=2.0,
+                                  live=True)
+    contact_time: float = param(0.35, 'from the land command to the skids on the pad: a moving pad drives on this '
+                                'long, so the drone leads it by its velocity over that (less what the manoeuvre '
+                                'carries on)', unit='s', low=0.0, high=2.0, live=True)
     touchdown_sigma: float = param(0.02, 'and the estimate had a fix just now (a fix gives under 0.015)', unit='m',
                                    low=0.001, high=1.0, live=True)
     centre_timeout: float = param(5.0, 'this long at the cut-off height without passing the gate is a retry',
@@ -236,8 +249,9 @@ class ControllerConfig:
     touchdown_timeout: float = param(6.0, 'longest touchdown: then the land command (again), wherever the height '
                                      'estimate says the drone is', unit='s', low=0.5, high=60.0, live=True)
     battery_min: float = param(0.15, 'below this battery fraction, land now', low=0.0, high=0.9, live=True)
-    geofence: float = param(5.0, 'farther than this from the pad (by the estimate): abort', unit='m', low=0.5,
-                            high=100.0, live=True)
+    geofence: float = param(6.0, "farther than this from where the landing began (take-off, or the start request "
+                            "in the air), dead-reckoned on the drone's own flow and heading whatever the pad's "
+                            'estimate says: hover, then land there', unit='m', low=0.5, high=100.0, live=True)
     link_quiet: float = param(0.3, 'no IMU from the drone for this long: hover and decide nothing new until it '
                               'comes back (navdata comes at 50 Hz: 15 packets in a row lost)', unit='s', low=0.05,
                               high=5.0, live=True)
@@ -339,6 +353,7 @@ class LandingController:
         self._flow: np.ndarray | None = None
         self._heading: float | None = None
         self._search_offset = np.zeros(2)  # m, dead-reckoned from where the search began, in the IMU's yaw frame
+        self._travelled = np.zeros(2)  # m, dead-reckoned from where the landing began (the geofence), the same way
         self._centring_since: float | None = None
         self._land_sent_at: float | None = None
         self._gate_failures = 0
@@ -369,6 +384,7 @@ class LandingController:
             return False
         self._start_requested = True
         self._gate_failures = 0
+        self._travelled = np.zeros(2)
         return True
 
     def abort(self, reason: str = 'abort requested') -> None:
@@ -404,9 +420,10 @@ class LandingController:
             self._sent = self.limiter.step(HOVER, dt)
             return Decision(self._sent, self._actions, self.phase, self.reason, self._events)
         failure = self._failure(drone_state, battery)
-        if fresh is not None and np.linalg.norm(fresh.position[:2]) > self.c.geofence and self.phase in (
-                Phase.APPROACH, Phase.ALIGN, Phase.RELOCATE, Phase.DESCEND):
-            failure = f'{np.linalg.norm(fresh.position[:2]):.1f} m from the pad: outside the geofence'
+        self._dead_reckon()
+        away = float(np.linalg.norm(self._travelled))
+        if away > self.c.geofence and self.phase not in (Phase.IDLE, Phase.TAKEOFF, Phase.LANDED, Phase.ABORTED):
+            failure = f'{away:.1f} m from where the landing began: outside the {self.c.geofence:.1f} m geofence'
         if failure and self.phase not in (Phase.IDLE, Phase.LANDED, Phase.ABORTED):
             self._enter(Phase.ABORTED, t, failure)
         elif self._abort_reason and self.phase not in (Phase.IDLE, Phase.LANDED, Phase.ABORTED):
@@ -457,7 +474,7 @@ class LandingController:
             p[2] += v[2] * dt
             v[:2] += a * dt
             s = e
-        return Estimate(t, p, v, estimate.yaw, estimate.sigma)
+        return Estimate(t, p, v, estimate.yaw, estimate.sigma, estimate.pad_velocity, estimate.pad_accel)
 
     def _link_down(self, t: float, drone_state: str | None, quiet: bool = False) -> bool:
         """Whether the link is down (the driver says disconnected) or going (no IMU for link_quiet) and being
@@ -582,6 +599,20 @@ class LandingController:
             self._camera = camera
             self._actions.append(Action.CAMERA_FRONT if camera == 'front' else Action.CAMERA_BOTTOM)
 
+    def _floor_velocity(self) -> np.ndarray | None:
+        """The drone's own flow velocity turned into the IMU's yaw frame (None without both)."""
+        if self._flow is None or self._heading is None:
+            return None
+        c, s = math.cos(self._heading), math.sin(self._heading)
+        return np.array([c * self._flow[0] - s * self._flow[1], s * self._flow[0] + c * self._flow[1]])
+
+    def _dead_reckon(self) -> None:
+        """How far the drone has flown from where the landing began, on its own flow: the geofence does not trust
+        the pad's estimate (a wrong fix, a pad that drives away)."""
+        velocity = self._floor_velocity()
+        if velocity is not None and self.phase not in (Phase.IDLE, Phase.LANDED):
+            self._travelled = self._travelled + velocity * self._dt
+
     def _search_hold(self) -> tuple[np.ndarray, np.ndarray, float]:
         """(acceleration, velocity, heading) that hold the drone where the search began: a turning drone is not in
         hover mode, so nothing else holds it against the wind. Without a heading, a brake on the flow alone (in the
@@ -590,8 +621,7 @@ class LandingController:
             return np.zeros(2), np.zeros(3), 0.0
         if self._heading is None:
             return -self.c.search_brake * self._flow, np.array([*self._flow, 0.0]), 0.0
-        c, s = math.cos(self._heading), math.sin(self._heading)
-        velocity = np.array([c * self._flow[0] - s * self._flow[1], s * self._flow[0] + c * self._flow[1]])
+        velocity = self._floor_velocity()
         self._search_offset = self._search_offset + velocity * self._dt
         offset = self._search_offset
         reach = float(np.linalg.norm(offset))
@@ -767,7 +797,7 @@ class LandingController:
         (the estimate led by its velocity over touchdown_lead) is off the hold point, it moves, or the estimate
         has had no recent fix."""
         c = self.c
-        ends_at = est.position[:2] - self._in_view(est, 0.0)[:2] + c.touchdown_lead * est.velocity[:2]
+        ends_at = est.position[:2] - self._in_view(est, 0.0)[:2] + self._carried(est)
         speed = float(np.linalg.norm(est.velocity[:2]))
         radius = c.touchdown_radius * (1.0 + 0.5 * self._gate_failures)  # wider after each gate that timed out
         if float(np.linalg.norm(ends_at)) >= radius:
@@ -802,8 +832,9 @@ class LandingController:
             share = float(np.clip((est.position[2] - middle) / (c.cutoff_height - middle), 0.0, 1.0))
             target = self._in_view(est, 0.0) * share
             # Steer where the landing will end: the drone's own manoeuvre carries its velocity on, so the point
-            # held over the pad is the estimate led by its velocity (4 cm/s at the land command carried 1.4 cm).
-            target[:2] -= c.touchdown_lead * est.velocity[:2]
+            # held over the pad is the estimate led by its velocity (4 cm/s at the land command carried 1.4 cm),
+            # and ahead of a moving pad by how far it drives on until the skids touch it.
+            target[:2] -= self._carried(est)
             return self._fly(est, target, self._pad_yaw(est), climb_rate=-c.final_descent_rate)
         if t - self._land_sent_at > self.c.touchdown_timeout:
             self._actions.append(Action.LAND)  # ask again
@@ -811,6 +842,11 @@ class LandingController:
         return HOVER
 
     # Helpers ------------------------------------------------------------------------------------------------------
+
+    def _carried(self, est: Estimate) -> np.ndarray:
+        """Where the landing manoeuvre takes the drone against the pad, from where it is at the land command: it
+        carries its velocity over the floor on for touchdown_lead, while the pad drives on for contact_time."""
+        return self.c.touchdown_lead * est.ground_velocity - self.c.contact_time * est.pad_velocity
 
     def _height_ahead(self, est: Estimate) -> float:
         """The height land_lead from now, on the descent rate: a land command sent at a height reached after it
@@ -888,6 +924,7 @@ class LandingController:
             error = error * (limit / norm)
         accel = np.array([pids[i].step(error[i], est.velocity[i], self._dt, integrate=near) for i in (0, 1)])
         self._remember(self._last_t or 0.0, accel)
+        accel = accel + est.pad_accel  # a turning pad's velocity bends: the drone's with it
         if climb_rate is None:
             climb_rate = float(np.clip(c.kp_z * (target[2] - est.position[2]), -c.limits.control_vz_max,
                                        c.limits.control_vz_max))
@@ -895,4 +932,5 @@ class LandingController:
             yaw_rate = 0.0 if yaw is None else c.kp_yaw * math.remainder(yaw - est.yaw, 2 * math.pi)
             if max_turn is not None:
                 yaw_rate = float(np.clip(yaw_rate, -max_turn, max_turn))
-        return to_command(accel, est.velocity, est.yaw, climb_rate, yaw_rate, c.limits)
+        # The tilt acts on the velocity over the floor: a moving pad's is fed forward, held with no error left.
+        return to_command(accel, est.ground_velocity, est.yaw, climb_rate, yaw_rate, c.limits)
