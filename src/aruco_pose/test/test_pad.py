@@ -11,6 +11,11 @@ def test_shipped_pads_load(config_dir):
     assert [(m.id, m.size) for m in paper.markers] == [(42, 0.13)]
     multi = load_pad(config_dir / 'pads' / 'multisize_apriltag.yaml')
     assert [m.id for m in multi.markers] == [0, 1]
+    assert paper.carrier is None and multi.carrier is None  # they lie still
+    robot = load_pad(config_dir / 'pads' / 'robot_130mm.yaml')
+    assert robot.markers == paper.markers
+    assert robot.carrier.filter_parameters() == {'pad_max_speed': 1.0, 'pad_max_turn_rate': 0.5,
+                                                 'pad_max_accel': 0.5}
 
 
 def test_corners_follow_opencv_order_and_yaw():
@@ -28,6 +33,10 @@ def test_corners_follow_opencv_order_and_yaw():
     ({'markers': [{'id': 1, 'size': 0.1}, {'id': 1, 'size': 0.05}]}, 'markers[1].id'),
     ({'dictionary': 'DICT_4X4_50', 'markers': [{'id': 50, 'size': 0.1}]}, 'markers[0].id'),
     ({'markers': [{'id': 1, 'size': 0.1, 'colour': 'red'}]}, 'markers[0]'),
+    ({'markers': [{'id': 1, 'size': 0.1}], 'carrier': {'max_turn_rate': 0.5}}, 'carrier'),
+    ({'markers': [{'id': 1, 'size': 0.1}], 'carrier': {'max_speed': 9.0}}, 'carrier.max_speed'),
+    ({'markers': [{'id': 1, 'size': 0.1}], 'carrier': {'max_speed': 1.0, 'max_accel': 'fast'}}, 'carrier.max_accel'),
+    ({'markers': [{'id': 1, 'size': 0.1}], 'carrier': {'max_speed': 1.0, 'wheels': 4}}, 'carrier'),
     ({'markers': [{'id': 1, 'size': 0.1, 'position': [0.0]}]}, 'markers[0].position'),
     ({'markers': [{'id': 1, 'size': float('nan')}]}, 'markers[0].size'),
     ({'markers': []}, 'markers'),

@@ -4,7 +4,10 @@ Between them stands a stand-in for the vision + fusion chain: while the active c
 camera's field of view and range, the bottom camera's footprint, both from the reference's geometry) the estimate
 is the truth plus centimetre noise; while it does not (the blind stretch, an occlusion, a camera pointing elsewhere)
 its error random-walks and drifts as landing_ekf's does on the flow velocity (bench_ekf), and its sigma grows to say
-so. The estimate reaches the controller `latency` late, and the controller runs at `rate` Hz.
+so. The estimate reaches the controller `latency` late, and the controller runs at `rate` Hz. The pad may drive
+(`pad_motion`, ardrone_sim.pad_motion's kinds): the estimate is then the drone in the moving pad's frame, and the
+pad's motion reaches the controller as landing/pad's would, unless `pad_motion_known` is off (an estimator that
+does not know the pad moves).
 The room is the simulator's (ardrone_sim.room): steady wind and Gauss-Markov gusts, the drone's flow error (a
 wandering bias and a scale error, which its own hover brakes on, so it drifts while hovering and landing), and the
 ground effect.
@@ -16,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from ardrone_sim.motion import BASE_LINK_HEIGHT, Dynamics, MotionModel
+from ardrone_sim.pad_motion import PadMotion, in_pad
 from scipy.spatial.transform import Rotation
 from ardrone_sim.room import Air, FlowError, Gusts
 
@@ -45,6 +49,8 @@ class Scenario:
     flow_bias_walk: float = 0.0        # m/s per sqrt(s)
     flow_scale: float = 0.0
     ground_effect_height: float = 0.0  # m
+    pad_motion: dict | None = None     # the scenario key's mapping (None: a still pad)
+    pad_motion_known: bool = True      # the estimate carries the pad's motion (landing/pad)
 
 
 @dataclass
@@ -100,6 +106,7 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
                         start=(0.0, 0.0, 0.0) if scenario.landed_start else scenario.start, yaw=scenario.yaw)
     if scenario.landed_start:
         model.state.position[:2] = scenario.start[:2]
+    pad_motion = PadMotion.from_mapping(scenario.pad_motion)
     controller = LandingController(config)
     controller.start()
     camera, takeoff, pcmd = 'front', not scenario.landed_start, None
@@ -114,6 +121,8 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
         t = k * dt
         s = model.state
         if k % steps_per_control == 0:
+            pad = pad_motion.pose(t)
+            s = in_pad(model.state, pad)  # the drone as the pad sees it (the floor's state when it is still)
             # The pad in the body frame, tilt included: pitching up to brake turns the front camera's view up.
             R = Rotation.from_euler('xyz', (s.phi, -s.theta, -s.psi)).as_matrix()
             base = s.position + (0.0, 0.0, BASE_LINK_HEIGHT)  # what the filter estimates, and the cameras
@@ -140,8 +149,10 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
                 shifted = True
             velocity = s.velocity + rng.normal(0, 0.02, 3)
             if seen_ever:
-                queue.append((t + scenario.latency, Estimate(t, base + error, velocity, -s.psi +
-                                                             rng.normal(0, 0.01), sigma)))
+                estimate_now = Estimate(t, base + error, velocity, -s.psi + rng.normal(0, 0.01), sigma)
+                if scenario.pad_motion_known:
+                    estimate_now = _with_pad_motion(estimate_now, pad)
+                queue.append((t + scenario.latency, estimate_now))
             while queue and queue[0][0] <= t:
                 estimate = queue.pop(0)[1]
             link_down = scenario.disconnect is not None and scenario.disconnect[0] <= t < scenario.disconnect[1]
@@ -150,7 +161,7 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
             altitude = base[2] + rng.normal(0, 0.01) if base[2] > 0.2 else None  # the sonar
             body = model.body_velocity()
             flow_velocity = np.array([body[0], -body[1]]) + model.flow_error + rng.normal(0, 0.03, 2)
-            heading = -s.psi  # the IMU's yaw (its own draw would shift every other noise of the run)
+            heading = -model.state.psi  # the IMU's yaw (its own draw would shift every other noise of the run)
             decision = controller.step(t, estimate, drone_state, battery, altitude, flow_velocity, heading)
             for action in decision.actions:
                 if action is Action.TAKEOFF:
@@ -166,6 +177,7 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
                 model.emergency()
             if controller.phase in ('landed', 'aborted') and s.mode == 'landed':
                 break
+        s = model.state
         if controller.phase == 'approach' and t - controller.since >= SETTLE:
             approach_pitch = max(approach_pitch, abs(s.theta_rate))
             approach_turn = max(approach_turn, abs(s.yaw_rate))
@@ -180,7 +192,7 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
             touchdown_t = t
         airborne = airborne or model.state.position[2] > 0.2
         early_contact = early_contact or (airborne and not land_sent and model.state.position[2] < 0.01)
-    s = model.state
+    s = in_pad(model.state, pad_motion.pose(t))
     landed = controller.phase == 'landed'
     err = float(np.linalg.norm(s.position[:2])) if s.mode == 'landed' else None
     unsafe = early_contact or (landed and err is not None and err > 0.25)
@@ -188,3 +200,13 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
                    controller.phase == 'aborted', max_tilt,
                    (float(s.position[0]), float(s.position[1])) if s.mode == 'landed' else None,
                    (approach_pitch, approach_turn))
+
+
+def _with_pad_motion(estimate: Estimate, pad) -> Estimate:
+    """The estimate with the true pad's motion in its own axes, as the controller reads landing/pad's: the surface
+    under the drone (velocity plus turn about the centre) and the turn's bend of the velocity."""
+    c, s = math.cos(pad.yaw), math.sin(pad.yaw)
+    velocity = np.array([c * pad.vx + s * pad.vy, -s * pad.vx + c * pad.vy])
+    r, w = estimate.position[:2], pad.yaw_rate
+    return Estimate(estimate.t, estimate.position, estimate.velocity, estimate.yaw, estimate.sigma,
+                    velocity + w * np.array([-r[1], r[0]]), w * np.array([-velocity[1], velocity[0]]))

@@ -318,3 +318,38 @@ def test_a_fix_that_arrives_after_the_search_turned_to_the_bottom_camera_still_a
     position = np.array([-2.3, -1.5, 0.75])
     controller.step(t, Estimate(t, position, np.zeros(3), math.atan2(1.5, 2.3), 0.02), 'flying')
     assert controller.history[-1][1:] == ('approach', 'pad seen (ahead, bottom camera)')
+
+
+MOVING = {'line': {'kind': 'line', 'speed': 0.5, 'half_length': 1.0},
+          'circle': {'kind': 'circle', 'speed': 0.5, 'radius': 1.5}}
+
+
+@pytest.mark.parametrize('kind', MOVING)
+def test_a_pad_driving_at_half_a_metre_per_second_is_followed_and_landed_on(kind):
+    """A pad on a robot at 0.5 m/s, back and forth or round a 1.5 m circle: with its motion fed forward (landing/pad)
+    the drone holds over it and lands within 3 cm, without a retry. Withheld, the circle's turning pad slips out of
+    the bottom camera's view on every try, and the landing needs retries."""
+    for seed in range(3):
+        outcome = simulate(Scenario(pad_motion=MOVING[kind], seed=seed, duration=60.0))
+        assert outcome.landed and not outcome.unsafe and outcome.error < 0.03, (seed, outcome.error)
+        assert not [why for _, _, why in outcome.phases if 'retry' in why], outcome.phases
+    if kind == 'circle':
+        for seed in range(3):
+            blind = simulate(Scenario(pad_motion=MOVING[kind], pad_motion_known=False, seed=seed, duration=60.0))
+            assert [why for _, _, why in blind.phases if 'retry' in why], seed
+
+
+def test_the_geofence_counts_from_where_the_landing_began_on_the_drones_own_flow():
+    """A drone over its pad by the estimate (a pad that drives away, a filter gone wrong) that its flow says has
+    flown 6 m from where the landing began: hover, then land there, and say why."""
+    from landing_controller.phases import Estimate, LandingController
+    controller = LandingController()
+    controller.start()
+    over = Estimate(0.0, np.array([0.0, 0.0, 0.75]), np.zeros(3), 0.0, 0.01)
+    t, decision = 0.0, None
+    while t < 10.0 and controller.phase != 'aborted':
+        over = Estimate(t, over.position, over.velocity, 0.0, 0.01)
+        decision = controller.step(t, over, 'flying', 0.8, 0.75, np.array([0.0, 1.0]), math.pi / 2)  # 1 m/s -x
+        t += 0.04
+    assert controller.phase == 'aborted' and 'outside the 6.0 m geofence' in controller.reason
+    assert t == pytest.approx(6.0, abs=0.1) and decision.actions == ['land']

@@ -769,7 +769,7 @@ class LandingController:
         if self._lost(t, est):
             return self._retry(t, 'marker lost during the descent')
         c = self.c
-        error = float(np.linalg.norm(est.position[:2]))
+        error = float(np.linalg.norm(est.position[:2] + self._pad_lead(est)))  # off the point held (a moving pad's lead)
         if error > c.retreat_radius:
             return self._retry(t, f'{100 * error:.0f} cm off the pad')
         z = est.position[2]
@@ -790,7 +790,10 @@ class LandingController:
                 self._gate_failures += 1
                 return self._retry(t, f'not centred at the cut-off height within {c.centre_timeout:.0f} s ({gate})')
             rate = -float(np.clip(c.kp_z * (c.cutoff_height + 0.02 - z), -c.descent_rate, c.descent_rate))
-        return self._fly(est, self._in_view(est, z), self._pad_yaw(est), climb_rate=-rate)
+        # Over a moving pad, hold where the landing will end on it: ahead by how far it drives on to the contact.
+        target = self._in_view(est, z)
+        target[:2] -= self._pad_lead(est)
+        return self._fly(est, target, self._pad_yaw(est), climb_rate=-rate)
 
     def _gate(self, est: Estimate) -> str | None:
         """Why the drone may not go down through the cut-off height yet (None: it may): where its landing will end
@@ -819,7 +822,7 @@ class LandingController:
             if t - self._stale_since < TOUCHDOWN_BLIND:
                 return HOVER
         self._stale_since = None
-        off = 0.0 if est is None else float(np.linalg.norm(est.position[:2]))
+        off = 0.0 if est is None else float(np.linalg.norm(est.position[:2] + self._pad_lead(est)))
         if self._land_sent_at is None and off > self.c.touchdown_retreat:  # pushed off the pad on the way down
             return self._retry(t, f'{100 * off:.0f} cm off the pad in the touchdown')  # (a link drop): align again
         overdue = t - self.since > self.c.touchdown_timeout  # the floor stopped a descent the height missed
@@ -846,7 +849,12 @@ class LandingController:
     def _carried(self, est: Estimate) -> np.ndarray:
         """Where the landing manoeuvre takes the drone against the pad, from where it is at the land command: it
         carries its velocity over the floor on for touchdown_lead, while the pad drives on for contact_time."""
-        return self.c.touchdown_lead * est.ground_velocity - self.c.contact_time * est.pad_velocity
+        return self.c.touchdown_lead * est.velocity[:2] + self._pad_lead(est)
+
+    def _pad_lead(self, est: Estimate) -> np.ndarray:
+        """The part of _carried a moving pad gives, the drone keeping pace with it: the manoeuvre carries the pad's
+        velocity on for touchdown_lead, while the pad drives on for contact_time (zero for a still pad)."""
+        return (self.c.touchdown_lead - self.c.contact_time) * est.pad_velocity
 
     def _height_ahead(self, est: Estimate) -> float:
         """The height land_lead from now, on the descent rate: a land command sent at a height reached after it

@@ -81,8 +81,9 @@ def _message(event, t0):
 def test_live_flight_gives_odometry_close_to_the_truth(graph):
     node, peer = graph
     pubs = _publishers(peer)
-    odom, tf, paths = [], [], []
+    odom, tf, paths, pads = [], [], [], []
     peer.create_subscription(Odometry, 'landing/odom', odom.append, 50)
+    peer.create_subscription(Odometry, 'landing/pad', pads.append, 50)
     peer.create_subscription(TFMessage, '/tf', tf.append, 100)
     peer.create_subscription(Path, 'landing/path', paths.append, 10)
     assert wait_until(lambda: pubs['vision'].get_subscription_count() > 0, 10.0)
@@ -112,6 +113,9 @@ def test_live_flight_gives_odometry_close_to_the_truth(graph):
     assert np.allclose(cov, cov.T) and np.all(np.linalg.eigvalsh(cov) > 0)
     assert node.counters['vision_fused'] > 20 and node.counters['velocity_fused'] > 100
     _check_tf_and_path(odom, tf, paths)
+    # landing/pad: the pad in odom; a pad without a carrier (pad_max_speed 0) is pinned still.
+    assert len(pads) > 100 and all((m.header.frame_id, m.child_frame_id) == ('odom', 'landing_pad') for m in pads)
+    assert all(m.twist.twist.linear.x == m.twist.twist.linear.y == m.twist.twist.angular.z == 0.0 for m in pads)
 
     reset = peer.create_client(Trigger, 'landing_ekf/reset')
     assert reset.wait_for_service(timeout_sec=5)
