@@ -1,6 +1,6 @@
-"""ROS 2 node: landing/odom, landing/pad, ardrone/state, ardrone/battery, ardrone/sonar, ardrone/velocity, ardrone/imu -> cmd_vel,
-ardrone/takeoff, ardrone/land, the ardrone/camera service, landing/phase; offers landing/start and landing/abort. All
-the logic is phases.py's."""
+"""ROS 2 node: landing/odom, landing/pad, ardrone/state, ardrone/battery, ardrone/sonar, ardrone/velocity, ardrone/imu
+-> cmd_vel, ardrone/takeoff, ardrone/land, the ardrone/camera service, landing/phase; offers landing/start and
+landing/abort. All the logic is phases.py's (and the modules it is split into)."""
 from __future__ import annotations
 
 import math
@@ -21,7 +21,10 @@ from landing_common.qos import COMMANDER_QOS
 
 from .readings import PadMotion, altitude_of, estimate_from_odometry, flow_of, heading_of, pad_motion_of, with_pad
 from .parameters import controller_config, parameter_specs
-from .phases import Action, ControllerConfig, Estimate, LandingController
+from .config import ControllerConfig
+from .estimate import Estimate
+from .phases import LandingController
+from .states import Action
 
 
 

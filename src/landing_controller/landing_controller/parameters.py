@@ -6,7 +6,7 @@ from __future__ import annotations
 from landing_common.parameters import Spec, build, specs_of
 
 from .guidance import DroneLimits
-from .phases import ControllerConfig
+from .config import ControllerConfig
 
 RATE = Spec('rate', 25.0, 'rate of the control loop', unit='Hz', range=(1.0, 200.0))
 

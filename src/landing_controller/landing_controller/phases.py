@@ -39,7 +39,14 @@
   (led by the descent rate over `land_lead`) the land command; the drone's own manoeuvre has centimetres left to
   fall (the ground effect makes them uncontrollable).
 - aborted: from anywhere, by request or by failure (timeout, too many retries, drone in emergency, the link down
-  longer than `link_loss_time`, battery low); the failsafe lands in place or hovers.
+  longer than `link_loss_time`, battery low, farther than `geofence` from where the landing began by the drone's
+  own dead reckoning); the failsafe lands in place or hovers.
+
+A pad that moves (landing/pad's motion in the estimate; zero for a still pad): guidance works on the drone against
+the pad (position, velocity), and its tilt on the velocity over the floor, so the pad's velocity is fed forward in
+every phase and the approach flies the intercept; a turning pad's acceleration is added. The descent and the
+touchdown hold ahead of the pad by how far it drives on from the land command to the contact, and the touchdown
+gate takes the speed against the pad.
 
 A link drop (no IMU for `link_quiet`, or ardrone/state `disconnected`: the driver hears no navdata) is ridden out:
 the controller hovers and decides nothing new (so do the drone's firmware when commands stop reaching it and the
@@ -52,281 +59,29 @@ or descend -> hold `lost_hold` s, then relocate or align again; a dropout in the
 `dropout_time` -> relocate; up to `max_retries` retries in all.
 Guidance flies on the estimate led by its age (the odometry is a few tens of milliseconds old when it arrives), and
 its integral keeps working across align and descend, so a steady wind stays compensated down to the floor.
-Nothing here imports rclpy; node.py feeds it landing/odom, ardrone/state, the battery, the sonar and the drone's flow
-velocity, and sends what it decides.
+Nothing here imports rclpy; node.py feeds it landing/odom, landing/pad, ardrone/state, the battery, the sonar and the
+drone's flow velocity, and sends what it decides. The phases are split by what they do: config.py (every tunable),
+estimate.py (what it flies on), states.py (the phases, actions, decisions), search.py (search, relocate, dead
+reckoning), descent.py (descend, its gate, touchdown); here the loop, the approach, align and the shared helpers.
 """
 from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass, field
-from enum import Enum
 
 import numpy as np
 
-from landing_common.parameters import param
+from .config import ControllerConfig
+from .descent import DescentPhases
+from .estimate import Estimate
+from .guidance import HOVER, Command, Pid, PidGains, RateLimiter, to_command
+from .search import SearchPhases
+from .states import BOTTOM_REACH, FLYING_ON_ESTIMATE, FRONT_CAMERA_AHEAD, HOLDING, Action, Decision, Phase
 
-from .guidance import HOVER, Command, DroneLimits, Pid, PidGains, RateLimiter, to_command
-
-
-@dataclass
-class Estimate:
-    """What landing/odom says: position in landing_pad, velocity against the pad, yaw, horizontal position sigma,
-    stamp; and what landing/pad adds (zero for a still pad): the velocity of the pad's surface under the drone and
-    the pad's own acceleration (its turn bends its velocity), both in the pad's axes."""
-
-    t: float
-    position: np.ndarray
-    velocity: np.ndarray
-    yaw: float
-    sigma: float
-    pad_velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
-    pad_accel: np.ndarray = field(default_factory=lambda: np.zeros(2))
-
-    @property
-    def ground_velocity(self) -> np.ndarray:
-        """The drone's horizontal velocity over the floor, in the pad's axes: what its tilt acts on."""
-        return self.velocity[:2] + self.pad_velocity
+__all__ = ['Action', 'ControllerConfig', 'Decision', 'Estimate', 'LandingController', 'Phase']
 
 
-@dataclass
-class ControllerConfig:
-    """Every tunable of the landing, each a parameter of landing_controller (its unit, range and meaning here, in
-    one place; docs/nodes.md's table is written from it). All of them apply in flight (`ros2 param set`)."""
-
-    approach_altitude: float = param(0.75, 'height of the approach, flown to a point above the pad', unit='m',
-                                     low=0.3, high=3.0, live=True)
-    switch_distance: float = param(0.9, 'horizontal distance from the pad at which the bottom camera takes over',
-                                   unit='m', low=0.1, high=5.0, live=True)
-    acceptance_radius: float = param(0.08, 'the descent starts only this close to the pad', unit='m', low=0.01,
-                                     high=1.0, live=True)
-    retreat_radius: float = param(0.25, 'farther than this in the descent, back to align (above acceptance_radius)',
-                                  unit='m', low=0.02, high=2.0, live=True)
-    still_speed: float = param(0.12, 'the descent starts only slower than this', unit='m/s', low=0.01, high=1.0,
-                               live=True)
-    still_time: float = param(0.4, 'and only after this long inside acceptance_radius and still', unit='s', low=0.0,
-                              high=10.0, live=True)
-    descent_rate: float = param(0.5, 'descent rate over the pad at zero error', unit='m/s', low=0.05, high=1.5,
-                                live=True)
-    cutoff_height: float = param(0.34, 'the touchdown gate: the lowest height where the bottom camera still has the '
-                                 'whole marker', unit='m', low=0.05, high=1.0, live=True)
-    final_descent_rate: float = param(0.6, 'descent rate through the gate and down, holding the position on the '
-                                      'filter', unit='m/s', low=0.05, high=1.5, live=True)
-    vz_response: float = param(0.8, "time constant of the drone's climb rate (protocol reference: 0.7-1.25)",
-                               unit='s', low=0.05, high=5.0, live=True)
-    response_lag: float = param(0.12, "how long the drone's tilt takes to follow its command (protocol reference: "
-                                '0.1-0.14)', unit='s', low=0.0, high=1.0, live=True)
-    land_height: float = param(0.09, 'the land command goes below this height (the skids a few centimetres up)',
-                               unit='m', low=0.0, high=1.0, live=True)
-    land_lead: float = param(0.15, "the height is led by the descent over this: the command's way to the drone, and "
-                             "the dead-reckoned height below the sonar's 0.2 m", unit='s', low=0.0, high=1.0,
-                             live=True)
-    touchdown_radius: float = param(0.02, "the gate passes only when the landing manoeuvre will end this close to "
-                                    'the hold point', unit='m', low=0.005, high=0.5, live=True)
-    touchdown_speed: float = param(0.03, 'and the drone is slower than this', unit='m/s', low=0.005, high=1.0,
-                                   live=True)
-    touchdown_lead: float = param(0.3, "the landing manoeuvre carries the velocity over the floor on about this long "
-                                  '(the firmware brakes to a stop as it comes down)', unit='s', low=0.0, high=2.0,
-                                  live=True)
-    contact_time: float = param(0.35, 'from the land command to the skids on the pad: a moving pad drives on this '
-                                'long, so the drone leads it by its velocity over that (less what the manoeuvre '
-                                'carries on)', unit='s', low=0.0, high=2.0, live=True)
-    touchdown_sigma: float = param(0.02, 'and the estimate had a fix just now (a fix gives under 0.015)', unit='m',
-                                   low=0.001, high=1.0, live=True)
-    centre_timeout: float = param(5.0, 'this long at the cut-off height without passing the gate is a retry',
-                                  unit='s', low=0.5, high=60.0, live=True)
-    approach_speed: float = param(0.9, 'largest horizontal speed asked for', unit='m/s', low=0.1, high=3.0,
-                                  live=True)
-    switch_speed: float = param(0.3, 'largest speed at the switch distance and in align (the blind stretch)',
-                                unit='m/s', low=0.05, high=3.0, live=True)
-    front_view_down: float = param(0.35, "below the front camera's axis where its view ends, the drone level (the "
-                                   "calibration's 21.5 degrees less 1.5 for the marker's size); the pitch last "
-                                   'asked for tilts it', unit='rad', low=0.05, high=1.0, live=True)
-    front_view_side: float = param(0.45, "the front camera's view to each side (the calibration's 29 degrees, "
-                                   'less 3)', unit='rad', low=0.05, high=1.2, live=True)
-    dropout_time: float = param(3.0, 'a marker lost while the pad is inside the front view is waited for this long, '
-                                'flying on', unit='s', low=0.0, high=30.0, live=True)
-    front_tilt_rate: float = param(0.15, 'how fast the tilt may change while the front camera reads the marker (the '
-                                   "approach, the relocation's front look): faster pitching smears the far marker "
-                                   'over the 12 ms exposure (bench_blur)', unit='rad/s', low=0.01, high=5.0,
-                                   live=True)
-    front_yaw_rate: float = param(0.15, 'largest turn rate then (bench_blur)', unit='rad/s', low=0.01, high=5.0,
-                                  live=True)
-    slow_distance: float = param(1.0, 'the approach slows to switch_speed over this distance before the switch',
-                                 unit='m', low=0.0, high=5.0, live=True)
-    kp: float = param(12.0, 'proportional gain over the pad: a gust of 0.1 m/s^2 moves the drone under 1 cm',
-                      unit='m/s^2 per m', low=0.0, high=20.0, live=True)
-    ki: float = param(8.0, 'integral gain over the pad: a steady wind is trimmed out within a second or two',
-                      unit='m/s^2 per m s', low=0.0, high=10.0, live=True)
-    kd: float = param(5.0, 'derivative gain over the pad, on the measured velocity (damping about 0.7)',
-                      unit='m/s^2 per m/s', low=0.0, high=20.0, live=True)
-    integral_limit: float = param(0.8, "largest contribution of the integral", unit='m/s^2', low=0.0, high=5.0,
-                                  live=True)
-    transit_kp: float = param(1.4, 'proportional gain away from the pad (approach, relocation, the blind stretch)',
-                              unit='m/s^2 per m', low=0.0, high=20.0, live=True)
-    transit_ki: float = param(0.15, 'integral gain away from the pad', unit='m/s^2 per m s', low=0.0, high=10.0,
-                              live=True)
-    transit_kd: float = param(1.7, 'derivative gain away from the pad', unit='m/s^2 per m/s', low=0.0, high=20.0,
-                              live=True)
-    integral_zone: float = param(0.3, 'the integral works only this close to its target (it trims the hover, not '
-                                 'the transit)', unit='m', low=0.0, high=10.0, live=True)
-    max_accel: float = param(1.5, 'largest horizontal acceleration asked for', unit='m/s^2', low=0.1, high=10.0,
-                             live=True)
-    kp_z: float = param(1.2, 'height gain: climb rate per metre of height error', unit='1/s', low=0.0, high=10.0,
-                        live=True)
-    kp_yaw: float = param(1.5, "yaw gain: turn rate per radian of heading error", unit='1/s', low=0.0, high=10.0,
-                          live=True)
-    align_yaw: bool = param(True, "turn to the pad's axes over the pad", live=True)
-    search_yaw_rate: float = param(1.0, 'turn rate of the front-camera search, in steps', unit='rad/s', low=0.05,
-                                   high=3.0, live=True)
-    search_step_time: float = param(0.6, "each search step's turn (34 degrees at 1 rad/s, well inside the 58 degree "
-                                    'view)', unit='s', low=0.05, high=10.0, live=True)
-    search_pause_time: float = param(0.5, 'looking still after each step (a turn smears the marker over the 12 ms '
-                                     'exposure)', unit='s', low=0.0, high=10.0, live=True)
-    search_look_time: float = param(1.0, 'looking ahead with the front camera before anything else', unit='s',
-                                    low=0.0, high=30.0, live=True)
-    search_wide_altitude: float = param(2.8, 'height of the bottom-camera look (its footprint about 1.2 m round)',
-                                        unit='m', low=0.3, high=3.0, live=True)
-    search_wide_yaw_rate: float = param(1.0, 'turn rate of the bottom-camera look, in the same steps', unit='rad/s',
-                                        low=0.05, high=3.0, live=True)
-    search_brake: float = param(1.5, 'braking on the flow velocity while searching', unit='1/s', low=0.0, high=10.0,
-                                live=True)
-    search_hold_kp: float = param(1.0, 'pull back to where the search began (damped by search_brake)',
-                                  unit='1/s^2', low=0.0, high=10.0, live=True)
-    search_hold_reach: float = param(1.0, 'the pull grows no further than this far off (no dash back)', unit='m',
-                                     low=0.05, high=10.0, live=True)
-    search_climb_time: float = param(2.5, 'time given to reach the next search height', unit='s', low=0.0,
-                                     high=30.0, live=True)
-    # The front camera reads the marker only about 10-15 degrees below the horizon (blur, gain, noise, 1.5 Mbit/s):
-    # higher, the pad is under the view (it ends about 18 degrees down); lower, the marker is too foreshortened.
-    search_far_altitude: float = param(0.75, 'front-camera search height for pads about 2.5-4 m away', unit='m',
-                                       low=0.25, high=3.0, live=True)
-    search_mid_altitude: float = param(0.5, 'front-camera search height for pads about 1.6-2.5 m away', unit='m',
-                                       low=0.25, high=3.0, live=True)
-    search_low_altitude: float = param(0.3, 'front-camera search height for pads about 1.2-1.8 m away (nearer ones: '
-                                       'the bottom-camera look)', unit='m', low=0.25, high=3.0, live=True)
-    search_kp_z: float = param(0.6, 'height gain while searching (no overshoot on the way down from high)',
-                               unit='1/s', low=0.05, high=5.0, live=True)
-    sigma_known: float = param(0.15, 'the pad counts as known below this position sigma', unit='m', low=0.01,
-                               high=5.0, live=True)
-    descend_sigma_max: float = param(0.04, 'never descend on a vaguer estimate', unit='m', low=0.005, high=1.0,
-                                     live=True)
-    lost_sigma: float = param(0.08, 'the marker counts as lost above this position sigma', unit='m', low=0.01,
-                              high=5.0, live=True)
-    lost_hold: float = param(1.0, 'a lost marker is held for this long before climbing and retrying', unit='s',
-                             low=0.0, high=30.0, live=True)
-    unseen_sigma: float = param(0.03, 'above this sigma the filter has had no fix for a while (a fix gives under '
-                                '0.01)', unit='m', low=0.005, high=1.0, live=True)
-    bottom_view: float = param(0.15, "footprint radius per metre of height where the bottom camera sees a pad",
-                               unit='m/m', low=0.01, high=2.0, live=True)
-    align_view_margin: float = param(0.7, 'align comes down from a search height no lower than where the pad lies '
-                                     'within this share of the bottom footprint', low=0.1, high=1.0, live=True)
-    view_ahead: float = param(0.055, "the bottom image's centre lies this far ahead of the camera per metre of "
-                              'height', unit='m/m', low=-0.5, high=0.5, live=True)
-    blind_time: float = param(4.0, 'align flies to the pad on dead reckoning this long at most (the switch distance '
-                              'at switch_speed is 3 s)', unit='s', low=0.1, high=30.0, live=True)
-    relocate_look_time: float = param(8.0, "the relocation's climb to search_wide_altitude, looking down and "
-                                      "turning in steps", unit='s', low=0.0, high=60.0, live=True)
-    relocate_front_look_time: float = param(4.0, "a relocation's first look, with the front camera at where the "
-                                            'pad should be, when the drone is far enough from it for that camera '
-                                            '(1.2 m or more)', unit='s', low=0.0, high=60.0, live=True)
-    found_sigma: float = param(0.06, 'a relocation counts the pad found again below this sigma (under lost_sigma: a '
-                               'fix, not the estimate passing by)', unit='m', low=0.005, high=1.0, live=True)
-    max_retries: int = param(3, 'retries (climb back and start over) before aborting', low=0, high=20, live=True)
-    estimate_timeout: float = param(0.3, 'an estimate older than this is stale: hover', unit='s', low=0.05,
-                                    high=5.0, live=True)
-    takeoff_timeout: float = param(10.0, 'longest take-off', unit='s', low=1.0, high=120.0, live=True)
-    search_timeout: float = param(90.0, 'longest search (the look, the wide look and three turns take about 62 s)',
-                                  unit='s', low=1.0, high=600.0, live=True)
-    approach_timeout: float = param(30.0, 'longest approach', unit='s', low=1.0, high=600.0, live=True)
-    align_timeout: float = param(20.0, 'longest align', unit='s', low=1.0, high=600.0, live=True)
-    relocate_timeout: float = param(70.0, 'longest relocation (the front look, the wide look and the front turns '
-                                    'at three heights take about 60 s)', unit='s', low=1.0, high=600.0, live=True)
-    descend_timeout: float = param(20.0, 'longest descent', unit='s', low=1.0, high=600.0, live=True)
-    touchdown_retreat: float = param(0.05, 'farther than this off the pad in the touchdown before the land command '
-                                     '(a link drop left it hovering near the floor, drifting): back to align',
-                                     unit='m', low=0.01, high=1.0, live=True)
-    touchdown_timeout: float = param(6.0, 'longest touchdown: then the land command (again), wherever the height '
-                                     'estimate says the drone is', unit='s', low=0.5, high=60.0, live=True)
-    battery_min: float = param(0.15, 'below this battery fraction, land now', low=0.0, high=0.9, live=True)
-    geofence: float = param(6.0, "farther than this from where the landing began (take-off, or the start request "
-                            "in the air), dead-reckoned on the drone's own flow and heading whatever the pad's "
-                            'estimate says: hover, then land there', unit='m', low=0.5, high=100.0, live=True)
-    link_quiet: float = param(0.3, 'no IMU from the drone for this long: hover and decide nothing new until it '
-                              'comes back (navdata comes at 50 Hz: 15 packets in a row lost)', unit='s', low=0.05,
-                              high=5.0, live=True)
-    link_loss_time: float = param(5.0, 'a link drop (no navdata) shorter than this is ridden out hovering, then the '
-                                  'landing resumes; longer, abort (the failsafe). The firmware hovers 2 s after its '
-                                  'last command; in 5 s a hovering drone drifts 15 cm on its flow bias (3 cm/s), '
-                                  'still under the bottom view at the approach height', unit='s', low=0.0,
-                                  high=60.0, live=True)
-    failsafe: str = param('land', 'what an abort does: land in place, or hover', choices=('land', 'hover'),
-                          live=True)
-    command_rate_limit: float = param(4.0, 'how fast a command may change', unit='1/s', low=0.1, high=100.0,
-                                      live=True)
-    limits: DroneLimits = field(default_factory=DroneLimits)
-
-    def check(self) -> None:
-        """The cross-checks of the fields; ValueError naming the parameter."""
-        if self.retreat_radius <= self.acceptance_radius:
-            raise ValueError('parameter retreat_radius: must exceed acceptance_radius')
-        if self.found_sigma >= self.lost_sigma:
-            raise ValueError('parameter found_sigma: must be below lost_sigma')
-
-
-class Phase(str, Enum):
-    """The landing's phases: landing/phase publishes these strings."""
-
-    IDLE = 'idle'
-    TAKEOFF = 'takeoff'
-    SEARCH = 'search'
-    APPROACH = 'approach'
-    ALIGN = 'align'
-    RELOCATE = 'relocate'
-    DESCEND = 'descend'
-    TOUCHDOWN = 'touchdown'
-    LANDED = 'landed'
-    ABORTED = 'aborted'
-
-    __str__ = str.__str__
-    __format__ = str.__format__
-
-
-class Action(str, Enum):
-    """What a step asks the node to do once, beside its command."""
-
-    TAKEOFF = 'takeoff'
-    LAND = 'land'
-    HOVER = 'hover'
-    CAMERA_FRONT = 'camera_front'
-    CAMERA_BOTTOM = 'camera_bottom'
-
-    __str__ = str.__str__
-    __format__ = str.__format__
-
-
-FRONT_CAMERA_AHEAD = 0.21  # m: the front camera ahead of base_link (the mounting in config/landing.yaml)
-BOTTOM_REACH = 0.45  # m per m of height: the farthest the bottom camera sees to a side (24 degrees, its calibration)
-FRONT_NEAREST = 1.2  # m: the front camera reads the pad no nearer, from any search height (bench_search_view)
-FRONT_READ_BELOW = 0.21  # rad below the horizon where it reads the marker best (10-15 degrees, bench_search_view)
-TOUCHDOWN_BLIND = 2.0  # s without an estimate in the touchdown before it lands blind (a dropped link: caught in 1 s)
-HOLDING = (Phase.ALIGN, Phase.DESCEND, Phase.TOUCHDOWN)  # phases over the pad: guidance keeps its integral between them
-FLYING_ON_ESTIMATE = (Phase.APPROACH, Phase.ALIGN, Phase.RELOCATE, Phase.DESCEND)  # a stale estimate: hover
-
-
-@dataclass
-class Decision:
-    """What to do now: the command, one-shot actions (takeoff, land, camera_front, camera_bottom), the phase, and
-    what happened within it worth a log line (a dropout and its end)."""
-
-    command: Command
-    actions: list[Action]
-    phase: Phase
-    reason: str = ''
-    events: list[str] = field(default_factory=list)
-
-
-class LandingController:
+class LandingController(SearchPhases, DescentPhases):
     """Call start() (or abort()), then step() at the control rate with the latest observations."""
 
     def __init__(self, config: ControllerConfig = ControllerConfig()):
@@ -568,21 +323,6 @@ class LandingController:
             pass
         return HOVER
 
-    def _search(self, t, est, drone_state):
-        if est is not None and est.sigma < self.c.sigma_known:
-            self._enter_seen(t, est, 'pad seen')
-            return HOVER
-        if self._timed_out(t, self.c.search_timeout):
-            return HOVER
-        camera, height, yaw_rate = self._search_stage(t - self.since)
-        self._use_camera(camera)
-        climb = 0.0
-        if self._altitude is not None:  # gently: a climb rate that lags its command by a second overshoots
-            climb = float(np.clip(self.c.search_kp_z * (height - self._altitude), -self.c.limits.control_vz_max,
-                                  self.c.limits.control_vz_max))
-        accel, velocity, yaw = self._search_hold()
-        return to_command(accel, velocity, yaw, climb, yaw_rate, self.c.limits)
-
     def _enter_seen(self, t: float, est: Estimate, what: str) -> None:
         """The pad is seen: approach it if it lies beyond switch_distance and beyond anything the bottom camera
         reaches from this height (so the front camera saw it), else align over it. By where the pad is, not by
@@ -598,64 +338,6 @@ class LandingController:
         if camera != self._camera:
             self._camera = camera
             self._actions.append(Action.CAMERA_FRONT if camera == 'front' else Action.CAMERA_BOTTOM)
-
-    def _floor_velocity(self) -> np.ndarray | None:
-        """The drone's own flow velocity turned into the IMU's yaw frame (None without both)."""
-        if self._flow is None or self._heading is None:
-            return None
-        c, s = math.cos(self._heading), math.sin(self._heading)
-        return np.array([c * self._flow[0] - s * self._flow[1], s * self._flow[0] + c * self._flow[1]])
-
-    def _dead_reckon(self) -> None:
-        """How far the drone has flown from where the landing began, on its own flow: the geofence does not trust
-        the pad's estimate (a wrong fix, a pad that drives away)."""
-        velocity = self._floor_velocity()
-        if velocity is not None and self.phase not in (Phase.IDLE, Phase.LANDED):
-            self._travelled = self._travelled + velocity * self._dt
-
-    def _search_hold(self) -> tuple[np.ndarray, np.ndarray, float]:
-        """(acceleration, velocity, heading) that hold the drone where the search began: a turning drone is not in
-        hover mode, so nothing else holds it against the wind. Without a heading, a brake on the flow alone (in the
-        body frame)."""
-        if self._flow is None:
-            return np.zeros(2), np.zeros(3), 0.0
-        if self._heading is None:
-            return -self.c.search_brake * self._flow, np.array([*self._flow, 0.0]), 0.0
-        velocity = self._floor_velocity()
-        self._search_offset = self._search_offset + velocity * self._dt
-        offset = self._search_offset
-        reach = float(np.linalg.norm(offset))
-        if reach > self.c.search_hold_reach:
-            offset = offset * (self.c.search_hold_reach / reach)
-        accel = -self.c.search_hold_kp * offset - self.c.search_brake * velocity
-        return accel, np.array([*velocity, 0.0]), self._heading
-
-    def _search_stage(self, elapsed: float) -> tuple[str, float, float]:
-        """(camera, height, yaw rate) of the search at `elapsed` s: a look ahead where the drone is, the wide look
-        down, then front turns at the far, middle and low heights, over and over."""
-        c = self.c
-        if elapsed < c.search_look_time:
-            return 'front', self._altitude or c.search_low_altitude, 0.0
-        elapsed -= c.search_look_time
-        wide = c.search_climb_time + self._turn_time(c.search_wide_yaw_rate)
-        if elapsed < wide:
-            return 'bottom', c.search_wide_altitude, self._stepped(elapsed - c.search_climb_time,
-                                                                   c.search_wide_yaw_rate)
-        stage = c.search_climb_time + self._turn_time(c.search_yaw_rate)
-        k, into = divmod(elapsed - wide, stage)
-        height = (c.search_far_altitude, c.search_mid_altitude, c.search_low_altitude)[int(k) % 3]
-        return 'front', height, self._stepped(into - c.search_climb_time, c.search_yaw_rate)
-
-    def _turn_time(self, rate: float) -> float:
-        """Seconds of a full turn in steps at rate, with a pause after each."""
-        steps = math.ceil(2 * math.pi / (rate * self.c.search_step_time))
-        return steps * (self.c.search_step_time + self.c.search_pause_time)
-
-    def _stepped(self, into: float, rate: float) -> float:
-        """The yaw rate `into` s into a stepped turn: turning, then still, so the camera takes sharp frames."""
-        if into < 0.0:
-            return 0.0
-        return rate if into % (self.c.search_step_time + self.c.search_pause_time) < self.c.search_step_time else 0.0
 
     def _approach(self, t, est, drone_state):
         if self._timed_out(t, self.c.approach_timeout) or est is None:
@@ -710,156 +392,6 @@ class LandingController:
         # No faster than switch_speed: the footprint is about 20 cm across at the approach height, and a drone that
         # crossed it at 0.45 m/s overshot it by 14 cm and was blind again for a second.
         return self._fly(est, np.array([0.0, 0.0, height]), yaw, speed=self.c.switch_speed)
-
-    def _relocate(self, t, est, drone_state):
-        """Find the pad again around where the estimate puts it, with the camera that can see it from there."""
-        if est is not None and est.sigma < self.c.found_sigma:
-            self._enter_seen(t, est, 'pad found again')
-            return HOVER
-        if self._timed_out(t, self.c.relocate_timeout) or est is None:
-            return HOVER
-        if self._relocate_from is None:
-            self._relocate_from = est.position[:2].copy()
-        stage, camera, height, turning_from = self._relocate_stage(t - self.since)
-        self._use_camera(camera)
-        c = self.c
-        if stage == 'look':  # where the drone is, facing where the pad should be
-            target = np.array([*self._relocate_from, height])
-            return self._fly(est, target, math.atan2(-est.position[1], -est.position[0]),
-                             max_turn=c.front_yaw_rate)
-        # Over where the pad should be, turning in steps: the wide look down (the bottom footprint, about a metre
-        # round from up there, reaches 11 degrees behind the camera and 17 ahead), then the front turns (pads
-        # 1.2-4 m away, each height its own band).
-        rate = c.search_wide_yaw_rate if camera == 'bottom' else c.search_yaw_rate
-        into = t - self.since - turning_from
-        return self._fly(est, np.array([0.0, 0.0, height]), None, yaw_rate=self._stepped(into, rate))
-
-    def _relocate_stage(self, elapsed: float) -> tuple[str, str, float, float]:
-        """(stage, camera, height, when its stepped turn begins) of the relocation at `elapsed` s: a look with the
-        front camera from where the drone is (when the pad should be 1.2 m or more away), the wide look over the
-        estimate (given the flight there besides relocate_look_time, turning from its start: the footprint grows on
-        the way up), then front turns over it at the far, middle and low search heights, over and over. A pad
-        within 2.5 m of the estimate is under the wide look or in the band of one of the turns."""
-        c = self.c
-        look = self._front_look_height()
-        wide = 0.0 if look is None else c.relocate_front_look_time
-        turns = wide + float(np.linalg.norm(self._relocate_from)) / c.approach_speed + c.relocate_look_time
-        if elapsed < wide:
-            return 'look', 'front', look, 0.0
-        if elapsed < turns:
-            return 'wide', 'bottom', c.search_wide_altitude, wide
-        turn = c.search_climb_time + self._turn_time(c.search_yaw_rate)
-        k = int((elapsed - turns) // turn)
-        height = (c.search_far_altitude, c.search_mid_altitude, c.search_low_altitude)[k % 3]
-        return 'turn', 'front', height, turns + k * turn + c.search_climb_time
-
-    def _front_look_height(self) -> float | None:
-        """The search height from which the front camera best reads a pad as far off as the estimate put it when
-        the relocation began (the marker reads about 12 degrees below the horizon, bench_search_view); None when
-        it is nearer than 1.2 m, where the front camera does not read it from any of them."""
-        ahead = float(np.linalg.norm(self._relocate_from)) - FRONT_CAMERA_AHEAD
-        if ahead < FRONT_NEAREST - FRONT_CAMERA_AHEAD:
-            return None
-        heights = (self.c.search_far_altitude, self.c.search_mid_altitude, self.c.search_low_altitude)
-        return min(heights, key=lambda h: abs(math.atan2(h, ahead) - FRONT_READ_BELOW))
-
-    def _descend(self, t, est, drone_state):
-        if self._timed_out(t, self.c.descend_timeout) or est is None:
-            return HOVER
-        if self._lost(t, est):
-            return self._retry(t, 'marker lost during the descent')
-        c = self.c
-        error = float(np.linalg.norm(est.position[:2] + self._pad_lead(est)))  # off the point held (a moving pad's lead)
-        if error > c.retreat_radius:
-            return self._retry(t, f'{100 * error:.0f} cm off the pad')
-        z = est.position[2]
-        gate = self._gate(est)
-        if z < c.cutoff_height and gate is None:
-            self._enter(Phase.TOUCHDOWN, t, f'centred at {z:.2f} m ({100 * error:.1f} cm, '
-                                        f'{100 * float(np.linalg.norm(est.velocity[:2])):.0f} cm/s)')
-            return HOVER
-        scale = float(np.clip(1.0 - error / (1.5 * c.acceptance_radius), 0.0, 1.0))
-        if est.sigma > c.descend_sigma_max:
-            scale = 0.0  # pause: not sure enough where the pad is
-        # Slow to final_descent_rate at the cut-off height (the climb rate follows its command within about a
-        # second). Near it, go on only through an open gate; else hold just above it and re-centre.
-        rate = min(c.descent_rate, c.final_descent_rate + (z - c.cutoff_height) / c.vz_response) * scale
-        if gate is not None and z < c.cutoff_height + c.final_descent_rate * c.vz_response:
-            self._centring_since = self._centring_since or t
-            if t - self._centring_since > c.centre_timeout:
-                self._gate_failures += 1
-                return self._retry(t, f'not centred at the cut-off height within {c.centre_timeout:.0f} s ({gate})')
-            rate = -float(np.clip(c.kp_z * (c.cutoff_height + 0.02 - z), -c.descent_rate, c.descent_rate))
-        # Over a moving pad, hold where the landing will end on it: ahead by how far it drives on to the contact.
-        target = self._in_view(est, z)
-        target[:2] -= self._pad_lead(est)
-        return self._fly(est, target, self._pad_yaw(est), climb_rate=-rate)
-
-    def _gate(self, est: Estimate) -> str | None:
-        """Why the drone may not go down through the cut-off height yet (None: it may): where its landing will end
-        (the estimate led by its velocity over touchdown_lead) is off the hold point, it moves, or the estimate
-        has had no recent fix."""
-        c = self.c
-        ends_at = est.position[:2] - self._in_view(est, 0.0)[:2] + self._carried(est)
-        speed = float(np.linalg.norm(est.velocity[:2]))
-        radius = c.touchdown_radius * (1.0 + 0.5 * self._gate_failures)  # wider after each gate that timed out
-        if float(np.linalg.norm(ends_at)) >= radius:
-            return f'{100 * float(np.linalg.norm(ends_at)):.1f} cm off'
-        if speed >= c.touchdown_speed:
-            return f'{100 * speed:.0f} cm/s'
-        if est.sigma > c.touchdown_sigma:
-            return f'sigma {100 * est.sigma:.1f} cm'
-        return None
-
-    def _touchdown(self, t, est, drone_state):
-        """Down from the cut-off height at final_descent_rate, holding the position on the filter, and the land
-        command at land_height, where the drone's own landing manoeuvre has only centimetres to fall."""
-        if drone_state == 'landed':
-            self._enter(Phase.LANDED, t, 'the drone reports landed')
-            return HOVER
-        if est is None and self._land_sent_at is None:  # no estimate: hover (a dropped link is caught a second
-            self._stale_since = self._stale_since or t  # later), and land if it stays gone (the filter is)
-            if t - self._stale_since < TOUCHDOWN_BLIND:
-                return HOVER
-        self._stale_since = None
-        off = 0.0 if est is None else float(np.linalg.norm(est.position[:2] + self._pad_lead(est)))
-        if self._land_sent_at is None and off > self.c.touchdown_retreat:  # pushed off the pad on the way down
-            return self._retry(t, f'{100 * off:.0f} cm off the pad in the touchdown')  # (a link drop): align again
-        overdue = t - self.since > self.c.touchdown_timeout  # the floor stopped a descent the height missed
-        if self._land_sent_at is None and (est is None or overdue or self._height_ahead(est) < self.c.land_height):
-            self._actions.append(Action.LAND)
-            self._land_sent_at = t
-        if self._land_sent_at is None:  # the hold point's view offset shrinks to nothing on the way down
-            c = self.c
-            middle = 0.5 * (c.cutoff_height + c.land_height)  # then still over the centre for the last of it
-            share = float(np.clip((est.position[2] - middle) / (c.cutoff_height - middle), 0.0, 1.0))
-            target = self._in_view(est, 0.0) * share
-            # Steer where the landing will end: the drone's own manoeuvre carries its velocity on, so the point
-            # held over the pad is the estimate led by its velocity (4 cm/s at the land command carried 1.4 cm),
-            # and ahead of a moving pad by how far it drives on until the skids touch it.
-            target[:2] -= self._carried(est)
-            return self._fly(est, target, self._pad_yaw(est), climb_rate=-c.final_descent_rate)
-        if t - self._land_sent_at > self.c.touchdown_timeout:
-            self._actions.append(Action.LAND)  # ask again
-            self._land_sent_at = t
-        return HOVER
-
-    # Helpers ------------------------------------------------------------------------------------------------------
-
-    def _carried(self, est: Estimate) -> np.ndarray:
-        """Where the landing manoeuvre takes the drone against the pad, from where it is at the land command: it
-        carries its velocity over the floor on for touchdown_lead, while the pad drives on for contact_time."""
-        return self.c.touchdown_lead * est.velocity[:2] + self._pad_lead(est)
-
-    def _pad_lead(self, est: Estimate) -> np.ndarray:
-        """The part of _carried a moving pad gives, the drone keeping pace with it: the manoeuvre carries the pad's
-        velocity on for touchdown_lead, while the pad drives on for contact_time (zero for a still pad)."""
-        return (self.c.touchdown_lead - self.c.contact_time) * est.pad_velocity
-
-    def _height_ahead(self, est: Estimate) -> float:
-        """The height land_lead from now, on the descent rate: a land command sent at a height reached after it
-        arrives would find the skids on the floor."""
-        return float(est.position[2] + self.c.land_lead * min(est.velocity[2], 0.0))
 
     def _in_view(self, est: Estimate, height: float) -> np.ndarray:
         """Where to hold so that the pad sits in the middle of the bottom image (which looks a little ahead): low

@@ -13,7 +13,7 @@ from sensor_msgs.msg import Imu, Range
 
 from landing_common.quaternions import yaw_of
 
-from .phases import Estimate
+from .estimate import Estimate
 
 
 def estimate_from_odometry(msg: Odometry) -> Estimate | None:
