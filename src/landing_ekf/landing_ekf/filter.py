@@ -78,11 +78,20 @@ class FilterConfig:
     pad_max_turn_rate: float = param(0.0, "how fast the pad may turn (0: it keeps its heading; the pad YAML's "
                                      'carrier.max_turn_rate)', unit='rad/s', low=0.0, high=5.0)
     pad_max_accel: float = param(0.5, "how fast a moving pad may speed up or slow down: its acceleration's "
-                                 'uncertainty at the start', unit='m/s^2', low=0.0, high=10.0)
+                                 "uncertainty at the start (the pad YAML's carrier.max_accel)", unit='m/s^2',
+                                 low=0.0, high=10.0)
     pad_jerk_noise: float = param(0.1, "change of a moving pad's acceleration", unit='m/s^3/sqrt(Hz)', low=1e-4,
                                   high=50.0, live=True)
+    pad_accel_time: float = param(5.0, "how long a moving pad's acceleration lasts unseen (it fades as exp(-t / "
+                                  'this)): a robot is taken to drive on steadily, not to speed up for ever',
+                                  unit='s', low=0.05, high=1000.0, live=True)
     pad_turn_noise: float = param(0.03, "a turning pad's change of turn rate", unit='rad/s^2/sqrt(Hz)', low=1e-5,
                                   high=10.0, live=True)
+    pad_fix_range_error: float = param(0.03, "a fix's error along the line of sight, as a fraction of the distance, "
+                                       "added to what aruco_pose claims when the pad may move: seen 2-3 m away by "
+                                       'the front camera, the fixes erred 7 cm along it, correlated over seconds, '
+                                       'where they claimed 1.5 cm, and a pad that learnt its motion from them drove '
+                                       'at 0.5 m/s it did not have', low=0.0, high=0.5, live=True)
     initial_scale_sigma: float = param(0.02, "the flow's scale error at the start (its height's error, a few "
                                        'percent)', low=1e-4, high=1.0)
     scale_noise: float = param(0.002, "random walk of the flow's scale error", unit='1/sqrt(s)', low=0.0, high=1.0,
@@ -490,6 +499,7 @@ class LandingFilter:
         x = self.ekf.x
         self.ekf.update(y + H @ x, lambda _x: H, lambda _x: H @ _x, R)
         self.ekf.x[PSI] = model.wrap(self.ekf.x[PSI])
+        self.ekf.x, self.ekf.P = self._within_limits(self.ekf.x, self.ekf.P)
 
     def _observed(self, entry: _Entry) -> tuple[np.ndarray, np.ndarray]:
         """The measurement and its noise. A fix's yaw becomes the yaw offset against the IMU sample nearest its
@@ -499,10 +509,24 @@ class LandingFilter:
             return entry.z, np.diag([c.velocity_noise ** 2] * 2 + [c.vertical_velocity_noise ** 2])
         if entry.kind == 'sonar':
             return entry.z, np.array([[c.sonar_noise ** 2]])
+        R = self._along_sight(entry.z[:3], entry.R)
         att = self.attitude_at(entry.t)
         if att is None:
-            return entry.z[:3], entry.R[0:3, 0:3]
-        return np.array([*entry.z[:3], model.wrap(entry.z[3] - att.yaw)]), entry.R
+            return entry.z[:3], R[0:3, 0:3]
+        return np.array([*entry.z[:3], model.wrap(entry.z[3] - att.yaw)]), R
+
+    def _along_sight(self, position: np.ndarray, R: np.ndarray) -> np.ndarray:
+        """A fix's covariance with pad_fix_range_error along the line of sight added, for a pad that may move (a
+        still pad's motion is not learnt from the fixes, and its figures were made with the claims as they are).
+        From above, the line of sight is the height, which the sonar measures; from ahead, the distance."""
+        c = self.config
+        distance = float(np.linalg.norm(position))
+        if c.pad_max_speed <= 0.0 or c.pad_fix_range_error <= 0.0 or distance <= 0.0:
+            return R
+        sight = position / distance
+        R = R.copy()
+        R[0:3, 0:3] += (c.pad_fix_range_error * distance) ** 2 * np.outer(sight, sight)
+        return R
 
     def _measurement(self, kind: str, att: Attitude | None, n: int) -> tuple[np.ndarray, np.ndarray]:
         """Predicted measurement and its Jacobian (a fix: its first n rows)."""
@@ -527,11 +551,30 @@ class LandingFilter:
         with_force = sample is not None and sample.force is not None
         noise = model.Noise(c.accel_noise if with_force else c.accel_noise_without_imu, c.offset_noise,
                             c.bias_noise, c.delay_noise, c.scale_noise,
-                            c.pad_jerk_noise if c.pad_max_speed > 0 else 0.0,
+                            c.pad_jerk_noise if c.pad_max_speed > 0 else 0.0, c.pad_accel_time,
                             c.pad_turn_noise if c.pad_max_turn_rate > 0 else 0.0)
         x1, F, Q = model.transition(x, t1 - t0, sample.attitude if sample else None,
                                     sample.force if with_force else None, noise)
-        return x1, F @ P @ F.T + Q
+        return self._within_limits(x1, F @ P @ F.T + Q)
+
+    def _within_limits(self, x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A moving pad held to its carrier's limits: no faster than pad_max_speed, no sharper than
+        pad_max_turn_rate, and no less sure of either than those limits make it (unseen for seconds, its
+        predicted motion's spread stops growing there, instead of flying the drone after a pad at 2 m/s)."""
+        c = self.config
+        if c.pad_max_speed <= 0.0:
+            return x, P
+        speed = float(np.linalg.norm(x[model.U]))
+        if speed > c.pad_max_speed:
+            x[model.U] *= c.pad_max_speed / speed
+        x[model.W] = float(np.clip(x[model.W], -c.pad_max_turn_rate, c.pad_max_turn_rate))
+        caps = [(i, c.pad_max_speed) for i in range(model.U.start, model.U.stop)] + [(model.W, c.pad_max_turn_rate)]
+        for i, cap in caps:
+            if cap > 0.0 and P[i, i] > cap ** 2:
+                k = cap / math.sqrt(P[i, i])  # the row and column scaled: still a covariance
+                P[i, :] *= k
+                P[:, i] *= k
+        return x, P
 
     def _imu_near(self, t: float) -> ImuSample | None:
         i = bisect.bisect(self._imu_t, t)

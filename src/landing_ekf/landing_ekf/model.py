@@ -3,19 +3,21 @@ the floor, z up, its yaw the IMU's own, its origin where the pad was when the fi
 
 State (18): the drone's position q (3) and velocity v (3) in odom; the pad's position c (x, y: it lies on the floor),
 velocity u (2), acceleration e (2), yaw psi and turn rate w in odom (a ground robot speeding up, slowing down to turn
-back, or turning at w, its velocity turning with it); the optical-flow velocity's bias b (body x and y); the vision delay d: how much later than the
-capture an image is stamped (the driver maps the drone's video clock to ours assuming the shortest latency, 75 ms;
-uncorrected, a late stamp makes every fix trail the drone by its speed over the pad times d); and the flow's scale
-error s (the drone scales its image motion by its sonar height: a height error of a few percent scales the
-horizontal flow by as much, which over a blind metre is centimetres the covariance must allow for).
+back, or turning at w, its velocity turning with it); the optical-flow velocity's bias b (body x and y); the vision
+delay d: how much later than the capture an image is stamped (the driver maps the drone's video clock to ours
+assuming the shortest latency, 75 ms; uncorrected, a late stamp makes every fix trail the drone by its speed over
+the pad times d); and the flow's scale error s (the drone scales its image motion by its sonar height: a height
+error of a few percent scales the horizontal flow by as much, which over a blind metre is centimetres the covariance
+must allow for).
 
 Prediction over dt: the IMU's specific force f, turned into odom by roll, pitch and the IMU's yaw, minus gravity, is
 the drone's acceleration a (held over dt): q += v dt + a dt^2 / 2, v += a dt. Without an accelerometer a = 0 and the
 velocity noise is larger (constant velocity). The pad turns at w: psi += w dt, u turns by w dt and gains e dt, c
 moves along the turning u (and e dt^2 / 2); the change of its acceleration and of its turn rate are noise
 (pad_jerk_noise, pad_turn_noise), as in PX4's moving-target estimator: a robot that slows down to turn back is
-followed through a blind second, not only one that drives steadily. psi also walks by offset_noise (the IMU's yaw drifts
-against the pad's); b, d and s are random walks.
+followed through a blind second, not only one that drives steadily; and its acceleration fades (e *= exp(-dt /
+pad_accel_time)), so a pad unseen for seconds is taken to drive on, not to speed up for ever. psi also walks by
+offset_noise (the IMU's yaw drifts against the pad's); b, d and s are random walks.
 
 Measurements: vision gives the drone in the pad's frame d before its stamp, Rz(psi - w d)^T ((q - v d) - (c - u d))
 (z: the height), and its yaw against the IMU's, yaw_vision - yaw_imu = w d - psi; the flow velocity is
@@ -65,6 +67,7 @@ class Noise:
     delay: float = 0.0
     scale: float = 0.0
     pad_jerk: float = 0.0
+    pad_accel_time: float = math.inf  # s: how long the pad's acceleration lasts unseen
     pad_turn: float = 0.0
 
 
@@ -119,14 +122,17 @@ def transition(x: np.ndarray, dt: float, att: Attitude | None, force: np.ndarray
     x[V] += a * dt
     u, e, w = x[U].copy(), x[E].copy(), x[W]
     half, full = rz2(w * dt / 2), rz2(w * dt)
+    fade = math.exp(-dt / noise.pad_accel_time)
     x[C] += half @ u * dt + 0.5 * e * dt * dt  # along the chord of the turn
     x[U] = full @ u + e * dt
+    x[E] = fade * e
     x[PSI] = wrap(x[PSI] + w * dt)
     F[C, U] = half * dt
     F[C, E] = np.eye(2) * dt * dt / 2
     F[C, W] = perp(half @ u) * dt * dt / 2
     F[U, U] = full
     F[U, E] = np.eye(2) * dt
+    F[E, E] = np.eye(2) * fade
     F[U, W] = perp(full @ u) * dt
     F[PSI, W] = dt
     Qm = np.zeros((N, N))

@@ -109,7 +109,7 @@ def test_jacobians_match_finite_differences(pad_yaw):
     x[model.PSI] = pad_yaw
     att = Attitude(0.1, -0.05, 0.4)
     force = np.array([0.3, -0.2, 9.9])
-    noise = model.Noise(1.0, 0.1, 0.1, pad_jerk=0.3, pad_turn=0.1)
+    noise = model.Noise(1.0, 0.1, 0.1, pad_jerk=0.3, pad_accel_time=1.0, pad_turn=0.1)
 
     def numeric(fun):
         cols = []
@@ -303,10 +303,24 @@ def test_a_moving_pad_is_followed_and_predicted_through_a_dropout(pad):
     assert np.sqrt(np.mean(still_err[seen] ** 2)) > 0.05
 
 
+def test_a_pad_unseen_for_long_is_predicted_within_its_carriers_limits():
+    """Twenty seconds after the last fix of a pad that sped up and turned, its predicted speed, turn rate and their
+    spreads stay within the carrier's limits (unbounded, the last acceleration carried the speed on for ever)."""
+    limits = FilterConfig(pad_max_speed=0.6, pad_max_turn_rate=0.4)
+    estimator, _, _, _ = _over_a_moving_pad(PadPath(0.5, radius=1.5), limits)
+    est = estimator.filter.estimate(32.0)
+    assert np.linalg.norm(est.x[model.U]) <= 0.6 + 1e-9 and abs(est.x[model.W]) <= 0.4 + 1e-9
+    assert np.all(np.sqrt(np.diag(est.P[model.U, model.U])) <= 0.6 + 1e-9)
+    assert math.sqrt(est.P[model.W, model.W]) <= 0.4 + 1e-9
+    assert np.all(np.abs(est.x[model.E]) < 0.2)  # faded
+
+
 def test_a_still_pad_reads_still_when_it_may_move():
     """Declared as a pad that may move (1 m/s, 0.5 rad/s), a still pad's estimated velocity and turn rate stay within
     their noise of zero. The drone's estimate is less sure than with the still model (its velocity against the pad
-    now rests on the fixes, not on the flow), but still within 2 cm."""
+    now rests on the fixes, not on the flow, and the fixes count for less along the line of sight:
+    pad_fix_range_error, for a camera worse than these generated fixes), but still within 3 cm (2.5 here; 2.0
+    without the range error)."""
     trajectory = cruise_flight(speed=0.4, duration=14.0)
     config = SensorConfig(stamp_lag=0.06)
     events = sensor_events(trajectory, 14.0, config, seed=8)
@@ -316,4 +330,4 @@ def test_a_still_pad_reads_still_when_it_may_move():
     assert np.all(np.abs(x[model.U]) < 3 * np.sqrt(np.diag(P[model.U, model.U])))
     assert abs(x[model.W]) < 3 * math.sqrt(P[model.W, model.W]) and abs(x[model.W]) < 0.05
     seen = in_view(a['t'], config)
-    assert np.sqrt(np.mean(err[seen] ** 2)) < 0.02
+    assert np.sqrt(np.mean(err[seen] ** 2)) < 0.03
