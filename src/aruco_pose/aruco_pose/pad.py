@@ -1,6 +1,7 @@
 """Landing pads: one or more ArUco markers lying flat on the pad, read from YAML and checked field by field; and, for a
 pad carried by a ground robot, how fast the robot may drive and turn (`carrier`: landing_ekf's pad_max_speed,
-pad_max_turn_rate and pad_max_accel; no carrier, a pad that stays where it is)."""
+pad_max_turn_rate and pad_max_accel) and how far it drives (widening landing_controller's geofence); no carrier, a
+pad that stays where it is."""
 from __future__ import annotations
 
 import math
@@ -36,11 +37,13 @@ class PadMarker:
 
 @dataclass(frozen=True)
 class Carrier:
-    """The ground robot a pad rides on: its top speed (m/s), turn rate (rad/s) and acceleration (m/s^2)."""
+    """The ground robot a pad rides on: its top speed (m/s), turn rate (rad/s) and acceleration (m/s^2), and how far
+    it may drive from where it is when the landing begins (m): the drone that follows it goes as far."""
 
     max_speed: float
     max_turn_rate: float = 0.0
     max_accel: float = 0.5
+    range: float = 0.0
 
     def filter_parameters(self) -> dict[str, float]:
         """landing_ekf's parameters for a pad on this carrier."""
@@ -122,10 +125,10 @@ def pad_from_dict(data) -> Pad:
 
 
 def _carrier(entry) -> Carrier:
-    limits = {'max_speed': (0.0, 5.0), 'max_turn_rate': (0.0, 5.0), 'max_accel': (0.0, 10.0)}
+    limits = {'max_speed': (0.0, 5.0), 'max_turn_rate': (0.0, 5.0), 'max_accel': (0.0, 10.0), 'range': (0.0, 100.0)}
     if not isinstance(entry, dict) or 'max_speed' not in entry:
         raise PadError('carrier: expected a mapping with max_speed (m/s), and max_turn_rate (rad/s) and max_accel '
-                       '(m/s^2) if it turns or speeds up')
+                       '(m/s^2) if it turns or speeds up, range (m) if it drives away')
     unknown = set(entry) - set(limits)
     if unknown:
         raise PadError(f'carrier: unknown key(s) {sorted(unknown)}')

@@ -1,5 +1,6 @@
 """Monte Carlo of the landing controller in closed loop with the AR.Drone motion model (in process), per scenario
-family (config/sim/calm.yaml, indoor.yaml, gusty.yaml: their wind, gusts, flow errors and ground effect): random
+family (config/sim/calm.yaml, indoor.yaml, gusty.yaml, the moving_* pads on a robot: their wind, gusts, flow errors,
+ground effect and the pad's motion, fed forward as landing/pad would): random
 starts within 4 m of the pad at 0.5-1.2 m, any yaw (pads ahead, beside, behind and under the drone), estimate noise
 and latency, the blind stretch's drift, and random occlusions of the marker; and the paper's start (-2.3, -1.5, 0.75)
 on its own, also with 100 ms more odometry latency. The trials run in parallel on Dask (campaign.py: local workers,
@@ -15,8 +16,11 @@ from pathlib import Path
 
 import numpy as np
 from ament_index_python.packages import get_package_share_directory
+from ardrone_sim.build import scenario_pad
 from ardrone_sim.room import Air
 from ardrone_sim.scenario import load_scenario
+from landing_bringup.carrier import geofence_parameters
+from landing_controller.config import ControllerConfig
 
 from .campaign import Campaign, report, summarise
 from .closed_loop import Scenario, simulate
@@ -24,12 +28,21 @@ from .closed_loop import Scenario, simulate
 PAPER = {'runs': 10, 'error_m': 0.06, 'time_s': 16.5}
 
 
+def _scenario(name: str):
+    return load_scenario(Path(get_package_share_directory('ardrone_sim'), 'sim', f'{name}.yaml'))
+
+
+def controller(name: str) -> ControllerConfig:
+    """The controller as land configures it for a family: its geofence widened by the pad's carrier's range."""
+    return ControllerConfig(**geofence_parameters(scenario_pad(_scenario(name)), ControllerConfig().geofence))
+
+
 def family(name: str) -> dict:
     """The room of a scenario family (config/sim/NAME.yaml) as closed-loop Scenario fields."""
-    sc = load_scenario(Path(get_package_share_directory('ardrone_sim'), 'sim', f'{name}.yaml'))
+    sc = _scenario(name)
     return {'air': Air(tuple(sc.wind), sc.gust_sigma, sc.gust_tau), 'flow_bias': tuple(sc.flow_bias),
             'flow_bias_walk': sc.flow_bias_walk, 'flow_scale': sc.flow_scale,
-            'ground_effect_height': sc.ground_effect_height}
+            'ground_effect_height': sc.ground_effect_height, 'pad_motion': sc.pad_motion or None}
 
 
 def _room(room: dict, rng: np.random.Generator) -> dict:
@@ -73,7 +86,7 @@ def trial(spec: tuple) -> dict:
     name, kind, extra_latency, k = spec
     room = family(name)
     scenario = random_scenario(k, room) if kind == 'random' else paper_scenario(k, room, extra_latency)
-    o = simulate(scenario)
+    o = simulate(scenario, controller(name))
     return {'landed': o.landed, 'error_m': o.error, 'time_s': o.time, 'touchdown': o.touchdown,
             'unsafe': ['unsafe touchdown or early contact'] if o.unsafe else [], 'aborted': o.aborted,
             'phases': [(t, phase) for t, phase, *_ in o.phases], 'max_tilt_command': o.max_tilt_command,

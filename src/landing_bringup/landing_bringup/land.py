@@ -38,7 +38,7 @@ from std_msgs.msg import Empty
 from std_srvs.srv import Trigger
 
 from . import domains, replay
-from .carrier import carrier_arguments, configured_pad
+from .carrier import carrier_arguments, configured_pad, geofence_arguments
 from .monitor import Monitor
 from .run_report import report
 from .processes import ProcessGroup, executable, free_ports, graph_environment, join_graph
@@ -55,7 +55,9 @@ OVERRIDES = {
                           for port in ('at_port', 'navdata_port', 'video_port', 'navdata_local_port')},
                        'commander_only': 'only the controller started here flies the drone'},
     'aruco_pose': {'pad_file': "the scenario's pad"},
-    'landing_ekf': {}, 'landing_controller': {},
+    'landing_ekf': {name: "the pad's carrier (its YAML's carrier block)"
+                    for name in ('pad_max_speed', 'pad_max_turn_rate', 'pad_max_accel')},
+    'landing_controller': {'geofence': "the file's, widened by the pad's carrier's range"},
 }
 
 
@@ -296,7 +298,8 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
         ['-p', f'pad_file:={pad}'] if pad else [])
     commands['landing_ekf'] = [executable('landing_ekf', 'landing_ekf_node'), *ros,
                                *carrier_arguments(pad or configured_pad(params))]
-    commands['landing_controller'] = [executable('landing_controller', 'landing_controller_node'), *ros]
+    commands['landing_controller'] = [executable('landing_controller', 'landing_controller_node'), *ros,
+                                      *geofence_arguments(pad or configured_pad(params), params)]
     return commands
 
 

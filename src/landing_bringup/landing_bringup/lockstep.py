@@ -45,6 +45,7 @@ from landing_ekf.inputs import odometry_message
 from landing_ekf.inputs import pad_message as pad_estimate_message
 from sensor_msgs.msg import Image
 
+from .carrier import geofence_parameters
 from .offline import CAMERA_INFO, IMAGES, Cores, node_parameters
 
 PHYSICS_RATE = 200.0   # Hz, the emulator's
@@ -96,6 +97,7 @@ class Lockstep:
         self.capture_clock = CaptureClock(p['video_min_latency'])
         self.cores = Cores(params_file, pad)
         c = node_parameters(params_file, 'landing_controller', controller_specs())
+        c.update(geofence_parameters(pad, c['geofence']))
         self.controller = LandingController(controller_config(c))
         self.control_period = 1.0 / c['rate']
         self.ekf_period = 1.0 / self.cores.rate
