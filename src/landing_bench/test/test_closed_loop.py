@@ -353,3 +353,13 @@ def test_the_geofence_counts_from_where_the_landing_began_on_the_drones_own_flow
         t += 0.04
     assert controller.phase == 'aborted' and 'outside the 6.0 m geofence' in controller.reason
     assert t == pytest.approx(6.0, abs=0.1) and decision.actions == ['land']
+
+
+def test_a_pad_too_fast_to_land_on_is_followed_then_the_landing_aborted_never_touched_down_beside():
+    """A pad at 3 m/s along a 400 m line (keeping up takes most of the drone's tilt limit): no descent, no touchdown
+    while it drives, and the abort says why."""
+    outcome = simulate(Scenario(pad_motion={'kind': 'line', 'speed': 3.0, 'half_length': 200.0}, seed=1,
+                                duration=60.0), ControllerConfig(geofence=100.0))
+    phases = [phase for _, phase, _ in outcome.phases]
+    assert outcome.aborted and not outcome.landed and 'descend' not in phases, outcome.phases
+    assert 'too fast to land on' in outcome.phases[-1][2], outcome.phases[-1]

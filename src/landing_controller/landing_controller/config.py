@@ -172,6 +172,12 @@ class ControllerConfig:
     geofence: float = param(6.0, "farther than this from where the landing began (take-off, or the start request "
                             "in the air), dead-reckoned on the drone's own flow and heading whatever the pad's "
                             'estimate says: hover, then land there', unit='m', low=0.5, high=100.0, live=True)
+    pad_follow_tilt: float = param(0.7, "how much of the tilt limit a moving pad's own motion may take (its speed "
+                                   'and its acceleration or turn: what the drone needs only to keep up); beyond '
+                                   'it the pad is too fast to land on: the drone follows without descending, and '
+                                   'aborts after fast_pad_timeout', low=0.05, high=1.0, live=True)
+    fast_pad_timeout: float = param(10.0, 'how long a pad may stay too fast to land on before the landing is '
+                                    'aborted', unit='s', low=0.5, high=600.0, live=True)
     link_quiet: float = param(0.3, 'no IMU from the drone for this long: hover and decide nothing new until it '
                               'comes back (navdata comes at 50 Hz: 15 packets in a row lost)', unit='s', low=0.05,
                               high=5.0, live=True)

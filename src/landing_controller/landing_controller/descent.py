@@ -20,6 +20,10 @@ class DescentPhases:
             return HOVER
         if self._lost(t, est):
             return self._retry(t, 'marker lost during the descent')
+        fast = self._too_fast(est)
+        if fast:  # follow it from the align's height until it slows down, or abort (fast_pad_timeout)
+            self._enter(Phase.ALIGN, t, fast)
+            return HOVER
         c = self.c
         error = float(np.linalg.norm(est.position[:2] + self._pad_lead(est)))  # off the point held (a pad's lead)
         if error > c.retreat_radius:

@@ -74,7 +74,7 @@ import numpy as np
 from .config import ControllerConfig
 from .descent import DescentPhases
 from .estimate import Estimate
-from .guidance import HOVER, Command, Pid, PidGains, RateLimiter, to_command
+from .guidance import HOVER, Command, Pid, PidGains, RateLimiter, tilt_command, to_command
 from .search import SearchPhases
 from .states import BOTTOM_REACH, FLYING_ON_ESTIMATE, FRONT_CAMERA_AHEAD, HOLDING, Action, Decision, Phase
 
@@ -117,6 +117,7 @@ class LandingController(SearchPhases, DescentPhases):
         self._relocate_from: np.ndarray | None = None  # where a relocation began, by the estimate (landing_pad)
         self._link_lost_since: float | None = None  # when the IMU went quiet or ardrone/state said disconnected
         self._stale_since: float | None = None  # when the touchdown's estimate went missing
+        self._fast_since: float | None = None  # since when the pad has been too fast to land on
 
     def reconfigure(self, config: ControllerConfig) -> None:
         """Fly on with another config (a parameter changed in flight): the gains take effect at the next step,
@@ -140,6 +141,7 @@ class LandingController(SearchPhases, DescentPhases):
         self._start_requested = True
         self._gate_failures = 0
         self._travelled = np.zeros(2)
+        self._fast_since = None
         return True
 
     def abort(self, reason: str = 'abort requested') -> None:
@@ -174,7 +176,7 @@ class LandingController(SearchPhases, DescentPhases):
             self._remember(t, np.zeros(2))
             self._sent = self.limiter.step(HOVER, dt)
             return Decision(self._sent, self._actions, self.phase, self.reason, self._events)
-        failure = self._failure(drone_state, battery)
+        failure = self._failure(drone_state, battery) or self._too_fast_for_long(t, fresh)
         self._dead_reckon()
         away = float(np.linalg.norm(self._travelled))
         if away > self.c.geofence and self.phase not in (Phase.IDLE, Phase.TAKEOFF, Phase.LANDED, Phase.ABORTED):
@@ -195,6 +197,28 @@ class LandingController(SearchPhases, DescentPhases):
             self._remember(t, np.zeros(2))  # hover brakes on the drone's own estimate: nothing to lead with
         self._sent = self.limiter.step(command, dt, self._tilt_rate())
         return Decision(self._sent, self._actions, self.phase, self.reason, self._events)
+
+    def _too_fast(self, est: Estimate | None) -> str | None:
+        """Why the pad is too fast to land on (None: it is not): keeping up with its speed and its acceleration
+        (a turn's included) takes more than pad_follow_tilt of the tilt limit."""
+        if est is None:
+            return None
+        speed, accel = float(np.linalg.norm(est.pad_velocity)), float(np.linalg.norm(est.pad_accel))
+        demand = tilt_command(accel, speed, self.c.limits)
+        if demand <= self.c.pad_follow_tilt:
+            return None
+        return (f'the pad drives at {speed:.1f} m/s, accelerating or turning at {accel:.1f} m/s^2: keeping up takes '
+                f'{100 * demand:.0f} % of the tilt limit (pad_follow_tilt {100 * self.c.pad_follow_tilt:.0f} %)')
+
+    def _too_fast_for_long(self, t: float, est: Estimate | None) -> str | None:
+        """An abort's reason once the pad has stayed too fast to land on for fast_pad_timeout."""
+        if self.phase not in FLYING_ON_ESTIMATE + (Phase.TOUCHDOWN,) or self._too_fast(est) is None:
+            self._fast_since = None
+            return None
+        self._fast_since = self._fast_since or t
+        if t - self._fast_since < self.c.fast_pad_timeout:
+            return None
+        return f'{self._too_fast(est)} for {self.c.fast_pad_timeout:.0f} s: too fast to land on'
 
     def _tilt_rate(self) -> float | None:
         """How fast the tilt command may change now (fractions of euler_angle_max a second): slower while the
@@ -380,7 +404,8 @@ class LandingController(SearchPhases, DescentPhases):
         error = float(np.linalg.norm(est.position[:2]))
         still = error < self.c.acceptance_radius and np.linalg.norm(est.velocity[:2]) < self.c.still_speed
         self._still_since = (self._still_since or t) if still else None
-        if still and est.sigma < self.c.descend_sigma_max and t - self._still_since >= self.c.still_time:
+        if still and est.sigma < self.c.descend_sigma_max and t - self._still_since >= self.c.still_time \
+                and self._fast_since is None:  # a pad too fast to land on is followed, not descended on
             self._enter(Phase.DESCEND, t, 'centred and still')
             return HOVER
         # Keep the heading while flying blind: turning then adds to the dead-reckoning error (a run turned 0.6 rad
