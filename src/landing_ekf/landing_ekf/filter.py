@@ -87,6 +87,10 @@ class FilterConfig:
                                   unit='s', low=0.05, high=1000.0, live=True)
     pad_turn_noise: float = param(0.03, "a turning pad's change of turn rate", unit='rad/s^2/sqrt(Hz)', low=1e-5,
                                   high=10.0, live=True)
+    pad_coast_time: float = param(3.0, 'a moving pad unseen longer than this is taken to slow down, its velocity '
+                                  'fading over as long again: a lost pad is looked for where its motion was taking '
+                                  'it, not chased for ever (a drone once followed a predicted pad 9 m)', unit='s',
+                                  low=0.1, high=600.0, live=True)
     pad_fix_range_error: float = param(0.03, "a fix's error along the line of sight, as a fraction of the distance, "
                                        "added to what aruco_pose claims when the pad may move: seen 2-3 m away by "
                                        'the front camera, the fixes erred 7 cm along it, correlated over seconds, '
@@ -181,6 +185,7 @@ class LandingFilter:
         self._last_velocity_t = -math.inf
         self._last_sonar_t = -math.inf
         self._first_fix: _Entry | None = None
+        self._last_fix_t: float | None = None  # the newest vision fix fused (the pad's coast counts from it)
         self._kept: list[_Entry] = []     # flow and sonar since that fix
         self._imu_t.clear()
         self._imu.clear()
@@ -332,6 +337,7 @@ class LandingFilter:
     def _initialise(self, t: float, z: np.ndarray, R: np.ndarray) -> None:
         """odom's origin at the pad, its yaw the IMU's: the drone where the fix puts it, turned by the pad's yaw."""
         c = self.config
+        self._last_fix_t = t
         self.ekf.x = np.zeros(N)
         psi = -z[3]
         self.ekf.x[model.Q] = (*(model.rz2(psi) @ z[:2]), z[2])
@@ -437,10 +443,13 @@ class LandingFilter:
             self._tally(f'{entry.kind}_forced', first)
             if entry.kind == 'vision':  # the pad was moved (or misplaced at the start): put it where this fix says
                 self._move_pad(z, R)
+                self._last_fix_t = max(self._last_fix_t or entry.t, entry.t)
                 return 'vision_forced'
             Hp = np.linalg.pinv(H)  # widen the covariance so this measurement is believed
             self.ekf.P = self.ekf.P + Hp @ np.outer(y, y) @ Hp.T
         self._update(y, H, R)
+        if entry.kind == 'vision':
+            self._last_fix_t = max(self._last_fix_t or entry.t, entry.t)
         return self._tally(f'{entry.kind}_fused', first)
 
     def _tally(self, what: str, first: bool) -> str:
@@ -555,7 +564,22 @@ class LandingFilter:
                             c.pad_turn_noise if c.pad_max_turn_rate > 0 else 0.0)
         x1, F, Q = model.transition(x, t1 - t0, sample.attitude if sample else None,
                                     sample.force if with_force else None, noise)
-        return self._within_limits(x1, F @ P @ F.T + Q)
+        return self._within_limits(*self._coasting(x1, F @ P @ F.T + Q, t1 - t0, t1))
+
+    def _coasting(self, x: np.ndarray, P: np.ndarray, dt: float, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """A moving pad unseen for longer than pad_coast_time at t: its velocity and acceleration fade over dt
+        towards none, their spreads towards the carrier's limits (a Gauss-Markov process: it may be driving any way
+        by now)."""
+        c = self.config
+        if c.pad_max_speed <= 0.0 or self._last_fix_t is None or t - self._last_fix_t <= c.pad_coast_time:
+            return x, P
+        fade = math.exp(-dt / c.pad_coast_time)
+        G = np.eye(N)
+        G[model.U, model.U] = G[model.E, model.E] = np.eye(2) * fade
+        P = G @ P @ G.T
+        for states, limit in ((model.U, c.pad_max_speed), (model.E, c.pad_max_accel)):
+            P[states, states] += np.eye(2) * limit ** 2 * (1.0 - fade ** 2)
+        return G @ x, P
 
     def _within_limits(self, x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A moving pad held to its carrier's limits: no faster than pad_max_speed, no sharper than

@@ -305,14 +305,16 @@ def test_a_moving_pad_is_followed_and_predicted_through_a_dropout(pad):
 
 def test_a_pad_unseen_for_long_is_predicted_within_its_carriers_limits():
     """Twenty seconds after the last fix of a pad that sped up and turned, its predicted speed, turn rate and their
-    spreads stay within the carrier's limits (unbounded, the last acceleration carried the speed on for ever)."""
+    spreads stay within the carrier's limits (unbounded, the last acceleration carried the speed on for ever), and,
+    past pad_coast_time, it is taken to have slowed down, not to drive on for ever."""
     limits = FilterConfig(pad_max_speed=0.6, pad_max_turn_rate=0.4)
     estimator, _, _, _ = _over_a_moving_pad(PadPath(0.5, radius=1.5), limits)
     est = estimator.filter.estimate(32.0)
     assert np.linalg.norm(est.x[model.U]) <= 0.6 + 1e-9 and abs(est.x[model.W]) <= 0.4 + 1e-9
     assert np.all(np.sqrt(np.diag(est.P[model.U, model.U])) <= 0.6 + 1e-9)
     assert math.sqrt(est.P[model.W, model.W]) <= 0.4 + 1e-9
-    assert np.all(np.abs(est.x[model.E]) < 0.2)  # faded
+    assert np.all(np.abs(est.x[model.E]) < 0.2) and np.linalg.norm(est.x[model.U]) < 0.05  # faded
+    assert np.linalg.norm(estimator.filter.estimate(12.5).x[model.U]) > 0.3  # but not half a second after the fix
 
 
 def test_a_still_pad_reads_still_when_it_may_move():
