@@ -2,6 +2,7 @@
 landing_ekf alone, and refusing broken bags: the installed commands, each run in a ROS domain of its own."""
 import hashlib
 import json
+import math
 import os
 import shutil
 import signal
@@ -110,9 +111,13 @@ def _check_what_a_viewer_needs(path):
     # Each odometry has its transform; a recorder starved beside two CPU burners lost 3 of 576 more of one than
     # of the other: 1 in 100 of either may go.
     assert abs(len(got['/tf']) - len(got['/landing/odom'])) <= max(2, 0.01 * len(got['/landing/odom']))
-    last = got['/tf'][-1].transforms[0]
-    assert (last.header.frame_id, last.child_frame_id) == ('landing_pad', 'base_link')
-    assert abs(last.transform.translation.z) < 0.2  # landed
+    # One tree rooted at odom: the pad and the drone each in it, at the same stamp, the drone landed on the pad.
+    pad_tf, drone_tf = got['/tf'][-1].transforms
+    assert (pad_tf.header.frame_id, pad_tf.child_frame_id) == ('odom', 'landing_pad')
+    assert (drone_tf.header.frame_id, drone_tf.child_frame_id) == ('odom', 'base_link')
+    assert pad_tf.header.stamp == drone_tf.header.stamp
+    apart = [getattr(drone_tf.transform.translation, k) - getattr(pad_tf.transform.translation, k) for k in 'xyz']
+    assert math.hypot(*apart) < 0.2
     assert got['/landing/path'] and len(got['/landing/path'][-1].poses) > 50
 
 
@@ -140,8 +145,11 @@ def test_replaying_into_the_estimator_and_filter_gives_the_same_detections(recor
         recorded_run['vision_error_m']['horizontal']['median'], abs=0.01)
     # The median, not the RMSE: a live replay once initialised its filter on a mirrored first fix at 2.7 m (x and y
     # sign-flipped for 2.3 s, 1.7 m RMSE) that the recorded run and the offline replay of the same bag did not have.
+    # Within 2 cm of the live run's: the filter's run-to-run spread through live nodes. Beside a lockstep benchmark a
+    # replay erred 2.2 cm against the live run's 0.9 (4-6 cm late in the approach, where the fixes ride on the
+    # measured vision delay, 1.5-2 cm live); another, beside two burners, 1.4 against the live run's 2.1.
     median = recorded_run['filter_error_m']['horizontal']['median']
-    assert replayed['filter_error_m']['horizontal']['median'] < median + 0.01
+    assert replayed['filter_error_m']['horizontal']['median'] < median + 0.02
     assert _digest(folder / 'bag') == before
 
 
