@@ -126,19 +126,19 @@ landing_controller:
     kp_yaw: 1.5
     align_yaw: true
     search_look_time: 1.0         # s: first a look ahead with the front camera
+    search_yaw_rate: 1.75         # rad/s: then turns with the front camera, fast between looks; every turn in steps:
+    search_step_time: 0.5         # s of turning (50 degrees)
+    search_pause_time: 0.5        # s of looking still (a turning camera blurs the marker)
+    search_far_altitude: 0.75     # m: front-camera turns, far band first (pads 2.5-4 m away)
+    search_mid_altitude: 0.5      # m: then pads 1.6-2.5 m away
     search_wide_altitude: 2.8     # m: then a turn up here with the bottom camera (covers about 1.2 m round)
     search_wide_yaw_rate: 1.0     # rad/s
+    search_low_altitude: 0.3      # m: then pads 1.2-1.8 m away (the marker reads 10-15 degrees below the horizon)
+    search_climb_time: 2.5        # s: the longest a climb between them is given (a short one: what it takes)
     search_brake: 1.5             # 1/s: braking on the flow velocity while searching
     search_hold_kp: 1.0           # 1/s^2: pulling back to where the search began (flow and IMU heading)
     search_hold_reach: 1.0        # m: the pull grows no further than this far off
     search_kp_z: 0.6              # 1/s: height gain while searching (no overshoot on the way down)
-    search_yaw_rate: 1.0          # rad/s: then turns with the front camera; every turn in steps:
-    search_step_time: 0.6         # s of turning (34 degrees)
-    search_pause_time: 0.5        # s of looking still (a turning camera blurs the marker)
-    search_climb_time: 2.5
-    search_far_altitude: 0.75     # m: front-camera turns, far band first (pads 2.5-4 m away)
-    search_mid_altitude: 0.5      # m: pads 1.6-2.5 m away
-    search_low_altitude: 0.3      # m: pads 1.2-1.8 m away (the marker reads 10-15 degrees below the horizon)
     sigma_known: 0.15
     descend_sigma_max: 0.04
     lost_sigma: 0.08

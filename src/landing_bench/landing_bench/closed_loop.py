@@ -1,7 +1,8 @@
 """The controller in a closed loop with the AR.Drone motion model (ardrone_sim.motion), in process, without ROS.
 
 Between them stands a stand-in for the vision + fusion chain: while the active camera sees the pad (the front
-camera's field of view and range, the bottom camera's footprint, both from the reference's geometry) the estimate
+camera's field of view and range, in frames sharp enough to read: turning and pitching slowly, as bench_blur
+measured; the bottom camera's footprint; both from the reference's geometry) the estimate
 is the truth plus centimetre noise; while it does not (the blind stretch, an occlusion, a camera pointing elsewhere)
 its error random-walks and drifts as landing_ekf's does on the flow velocity (bench_ekf), and its sigma grows to say
 so. The estimate reaches the controller `latency` late, and the controller runs at `rate` Hz. The pad may drive
@@ -72,6 +73,10 @@ SETTLE = 0.5  # s
 FRONT_FY_720P = 1136.0  # px, the front calibration's focal length at 720p
 PAD_SIZE = 0.13         # m, the paper's marker
 MIN_MARKER_PX = 8.0     # px of foreshortened marker height the detector needs
+# The front camera's 12 ms exposure smears the marker past reading beyond these rates (bench_blur: 2.5-3 m out, the
+# marker reads half as often at 0.5 rad/s of turn, hardly at 0.3 rad/s of pitch).
+FRONT_READ_YAW_RATE = 0.5    # rad/s
+FRONT_READ_PITCH_RATE = 0.3  # rad/s
 
 
 def front_sees(rel_body: np.ndarray) -> bool:
@@ -129,7 +134,8 @@ def simulate(scenario: Scenario, config: ControllerConfig = ControllerConfig(), 
             rel = -base
             rel_body = R.T @ rel
             occluded = any(a <= t < b for a, b in scenario.occlusions)
-            visible = not occluded and (front_sees(rel_body - (0.21, 0, 0)) if camera == 'front'
+            sharp = abs(s.yaw_rate) <= FRONT_READ_YAW_RATE and abs(s.theta_rate) <= FRONT_READ_PITCH_RATE
+            visible = not occluded and (front_sees(rel_body - (0.21, 0, 0)) and sharp if camera == 'front'
                                         else bottom_sees(rel_body))
             ctl_dt = 1.0 / rate
             if visible:

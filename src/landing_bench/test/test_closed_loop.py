@@ -243,13 +243,24 @@ def test_not_centred_at_the_gate_within_its_timeout_is_a_retry():
 
 
 @pytest.mark.parametrize('bearing', np.linspace(-math.pi, math.pi, 8, endpoint=False))
-def test_a_pad_within_a_metre_of_the_start_is_found_within_15_s(bearing):
-    """Under, beside or behind the drone, where the front camera cannot see it: the wide look down finds it."""
+def test_a_pad_within_a_metre_of_the_start_is_found_within_30_s(bearing):
+    """Under, beside or behind the drone, where the front camera cannot see it: the wide look down, after the far
+    and middle front turns, finds it."""
     for r in (0.3, 1.0):
         start = (r * math.cos(bearing), r * math.sin(bearing), 0.75)
-        outcome = simulate(Scenario(start=start, yaw=0.4, seed=int(100 + 10 * bearing + 10 * r), duration=45.0))
+        outcome = simulate(Scenario(start=start, yaw=0.4, seed=int(100 + 10 * bearing + 10 * r), duration=60.0))
         found = next(t for t, p, _ in outcome.phases if p in ('approach', 'align'))
-        assert found < 15.0 and outcome.landed and outcome.error < 0.04, outcome.phases
+        assert found < 30.0 and outcome.landed and outcome.error < 0.04, outcome.phases
+
+
+@pytest.mark.parametrize('bearing', np.linspace(-math.pi, math.pi, 8, endpoint=False))
+def test_a_pad_three_metres_off_in_any_direction_is_found_within_10_s(bearing):
+    """The first front turn, fast between its looks, finds a pad 3 m off wherever it is (the turn used to come after
+    the wide look down, 16 s in, and at 1 rad/s)."""
+    start = (3.0 * math.cos(bearing), 3.0 * math.sin(bearing), 0.75)
+    outcome = simulate(Scenario(start=start, yaw=0.4, seed=int(200 + 10 * bearing), duration=60.0))
+    found = next(t for t, p, _ in outcome.phases if p in ('approach', 'align'))
+    assert found < 10.0 and outcome.landed and outcome.error < 0.04, outcome.phases
 
 
 def test_a_landing_in_the_gusty_room_lands_within_5_cm():
@@ -305,13 +316,13 @@ def test_a_pad_below_the_front_view_is_a_departure_at_once():
 
 
 def test_a_fix_that_arrives_after_the_search_turned_to_the_bottom_camera_still_approaches():
-    """The paper's start: the front camera's last frames are analysed after the search's look ahead has ended and
+    """The paper's start: the front camera's last frames are analysed after the search has gone on to the wide look and
     the stream shows the bottom camera; the pad is 2.7 m ahead, so approach it (align there would fly blind)."""
     from landing_controller.phases import Estimate, LandingController
     controller = LandingController()
     controller.start()
     actions, t = [], 0.0
-    while t < ControllerConfig().search_look_time + 0.2:
+    while not actions or actions[-1] != 'camera_bottom' and t < 60.0:  # the wide look, after the front turns
         actions += controller.step(t, None, 'flying', altitude=0.75, flow_velocity=(0.0, 0.0), heading=0.0).actions
         t += 0.04
     assert controller.phase == 'search' and actions[-1] == 'camera_bottom'

@@ -97,18 +97,20 @@ class ControllerConfig:
     kp_yaw: float = param(1.5, "yaw gain: turn rate per radian of heading error", unit='1/s', low=0.0, high=10.0,
                           live=True)
     align_yaw: bool = param(True, "turn to the pad's axes over the pad", live=True)
-    search_yaw_rate: float = param(1.0, 'turn rate of the front-camera search, in steps', unit='rad/s', low=0.05,
-                                   high=3.0, live=True)
-    search_step_time: float = param(0.6, "each search step's turn (34 degrees at 1 rad/s, well inside the 58 degree "
-                                    'view)', unit='s', low=0.05, high=10.0, live=True)
+    search_yaw_rate: float = param(1.75, 'turn rate of the front-camera search between its looks (control_yaw: the '
+                                   "camera's turn limit is for reading, not for turning between looks)",
+                                   unit='rad/s', low=0.05, high=3.0, live=True)
+    search_step_time: float = param(0.5, "each search step's turn (50 degrees at 1.75 rad/s, inside the 58 degree "
+                                    'view with the marker whole in one look or the next)', unit='s', low=0.05,
+                                    high=10.0, live=True)
     search_pause_time: float = param(0.5, 'looking still after each step (a turn smears the marker over the 12 ms '
                                      'exposure)', unit='s', low=0.0, high=10.0, live=True)
     search_look_time: float = param(1.0, 'looking ahead with the front camera before anything else', unit='s',
                                     low=0.0, high=30.0, live=True)
     search_wide_altitude: float = param(2.8, 'height of the bottom-camera look (its footprint about 1.2 m round)',
                                         unit='m', low=0.3, high=3.0, live=True)
-    search_wide_yaw_rate: float = param(1.0, 'turn rate of the bottom-camera look, in the same steps', unit='rad/s',
-                                        low=0.05, high=3.0, live=True)
+    search_wide_yaw_rate: float = param(1.0, 'turn rate of the bottom-camera look, in the same steps (29 degrees)',
+                                        unit='rad/s', low=0.05, high=3.0, live=True)
     search_brake: float = param(1.5, 'braking on the flow velocity while searching', unit='1/s', low=0.0, high=10.0,
                                 live=True)
     search_hold_kp: float = param(1.0, 'pull back to where the search began (damped by search_brake)',
@@ -156,7 +158,7 @@ class ControllerConfig:
     estimate_timeout: float = param(0.3, 'an estimate older than this is stale: hover', unit='s', low=0.05,
                                     high=5.0, live=True)
     takeoff_timeout: float = param(10.0, 'longest take-off', unit='s', low=1.0, high=120.0, live=True)
-    search_timeout: float = param(90.0, 'longest search (the look, the wide look and three turns take about 62 s)',
+    search_timeout: float = param(90.0, 'longest search (the look, three turns and the wide look take about 45 s)',
                                   unit='s', low=1.0, high=600.0, live=True)
     approach_timeout: float = param(30.0, 'longest approach', unit='s', low=1.0, high=600.0, live=True)
     align_timeout: float = param(20.0, 'longest align', unit='s', low=1.0, high=600.0, live=True)

@@ -5,9 +5,11 @@
   landed; relocate (from approach or align) --found again--> approach or align
 
 - search: the marker was never seen. A look ahead with the front camera (`search_look_time`), then over where the
-  drone is: a climb to `search_wide_altitude`, turning with the bottom camera, whose footprint then covers the
-  floor within about a metre all round; then a full turn with the front camera at each of three heights (far,
-  middle, low: each sees the marker in its own band of distances); until the filter has a pad. The drone holds
+  drone is: a full turn with the front camera at the far and the middle heights (each sees the marker in its own
+  band of distances: most pads nearby are 1.6-4 m off), a climb to `search_wide_altitude` turning with the bottom
+  camera, whose footprint then covers the floor within about a metre all round, and a front turn at the low height;
+  over and over until the filter has a pad. The turns go in steps, fast between looks and still for each look
+  (`search_pause_time`). The drone holds
   where the search began all the while, on its flow velocity turned by the IMU's heading (dead reckoning: the
   wind cannot push it away, only the flow's bias can, a few centimetres a second).
 - approach: front camera; fly to a point above the pad at the approach height, facing it, slowing down towards the
@@ -108,6 +110,7 @@ class LandingController(SearchPhases, DescentPhases):
         self._flow: np.ndarray | None = None
         self._heading: float | None = None
         self._search_offset = np.zeros(2)  # m, dead-reckoned from where the search began, in the IMU's yaw frame
+        self._search_altitude: float | None = None  # m, the sonar's height when the search began
         self._travelled = np.zeros(2)  # m, dead-reckoned from where the landing began (the geofence), the same way
         self._centring_since: float | None = None
         self._land_sent_at: float | None = None
@@ -304,7 +307,7 @@ class LandingController(SearchPhases, DescentPhases):
         if phase == Phase.TAKEOFF:
             self._actions.append(Action.TAKEOFF)
         if phase == Phase.SEARCH:
-            self._search_offset = np.zeros(2)
+            self._search_offset, self._search_altitude = np.zeros(2), self._altitude
         # The search starts on the front camera, whatever the stream shows.
         if phase == Phase.SEARCH or (phase == Phase.APPROACH and self._camera != 'front'):
             self._actions.append(Action.CAMERA_FRONT)

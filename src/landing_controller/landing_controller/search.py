@@ -48,20 +48,37 @@ class SearchPhases:
         return accel, np.array([*velocity, 0.0]), self._heading
 
     def _search_stage(self, elapsed: float) -> tuple[str, float, float]:
-        """(camera, height, yaw rate) of the search at `elapsed` s: a look ahead where the drone is, the wide look
-        down, then front turns at the far, middle and low heights, over and over."""
+        """(camera, height, yaw rate) of the search at `elapsed` s: a look ahead where the drone is, then front turns
+        at the far and middle heights (most pads nearby are 1.6-4 m off, in their bands), the wide look down (the
+        nearer ones), the low turn, over and over; each climb given only the time its height change takes."""
         c = self.c
         if elapsed < c.search_look_time:
             return 'front', self._altitude or c.search_low_altitude, 0.0
         elapsed -= c.search_look_time
-        wide = c.search_climb_time + self._turn_time(c.search_wide_yaw_rate)
-        if elapsed < wide:
-            return 'bottom', c.search_wide_altitude, self._stepped(elapsed - c.search_climb_time,
-                                                                   c.search_wide_yaw_rate)
-        stage = c.search_climb_time + self._turn_time(c.search_yaw_rate)
-        k, into = divmod(elapsed - wide, stage)
-        height = (c.search_far_altitude, c.search_mid_altitude, c.search_low_altitude)[int(k) % 3]
-        return 'front', height, self._stepped(into - c.search_climb_time, c.search_yaw_rate)
+        stages = (('front', c.search_far_altitude, c.search_yaw_rate),
+                  ('front', c.search_mid_altitude, c.search_yaw_rate),
+                  ('bottom', c.search_wide_altitude, c.search_wide_yaw_rate),
+                  ('front', c.search_low_altitude, c.search_yaw_rate))
+        cycle = sum(self._climb_time(stages[k - 1][1], height) + self._turn_time(rate)
+                    for k, (_, height, rate) in enumerate(stages))
+        first = self._climb_time(self._search_altitude, stages[0][1]) - self._climb_time(stages[-1][1], stages[0][1])
+        if elapsed >= cycle + first:  # the first cycle climbs from where the search began, the others from low
+            elapsed = (elapsed - first) % cycle + first
+        previous = self._search_altitude
+        for camera, height, rate in stages:
+            climb = self._climb_time(previous, height)
+            if elapsed < climb + self._turn_time(rate):
+                return camera, height, self._stepped(elapsed - climb, rate)
+            elapsed -= climb + self._turn_time(rate)
+            previous = height
+        return stages[-1][0], stages[-1][1], 0.0
+
+    def _climb_time(self, start: float | None, height: float) -> float:
+        """Seconds to come within 10 cm of `height` from `start` at the search's height gain, at most
+        search_climb_time (all of it from an unknown height)."""
+        if start is None:
+            return self.c.search_climb_time
+        return min(self.c.search_climb_time, math.log(max(abs(height - start) / 0.1, 1.0)) / self.c.search_kp_z)
 
     def _turn_time(self, rate: float) -> float:
         """Seconds of a full turn in steps at rate, with a pause after each."""
