@@ -133,6 +133,7 @@ landing_controller:
     search_mid_altitude: 0.5      # m: then pads 1.6-2.5 m away
     search_wide_altitude: 2.8     # m: then a turn up here with the bottom camera (covers about 1.2 m round)
     search_wide_yaw_rate: 1.0     # rad/s
+    search_wide_turn: 2.5         # rad: its footprint reaches farthest to the sides, which then sweep every bearing
     search_low_altitude: 0.3      # m: then pads 1.2-1.8 m away (the marker reads 10-15 degrees below the horizon)
     search_climb_time: 2.5        # s: the longest a climb between them is given (a short one: what it takes)
     search_brake: 1.5             # 1/s: braking on the flow velocity while searching

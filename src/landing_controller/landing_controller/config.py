@@ -111,6 +111,10 @@ class ControllerConfig:
                                         unit='m', low=0.3, high=3.0, live=True)
     search_wide_yaw_rate: float = param(1.0, 'turn rate of the bottom-camera look, in the same steps (29 degrees)',
                                         unit='rad/s', low=0.05, high=3.0, live=True)
+    search_wide_turn: float = param(2.5, 'how far the bottom-camera look turns: its footprint reaches farthest to '
+                                    'the sides (24 degrees, against 17 ahead and 11 behind), so turned by 143 degrees '
+                                    'its two sides sweep every bearing within about 1.1 m (a full turn took 13 s)',
+                                    unit='rad', low=0.1, high=6.3, live=True)
     search_brake: float = param(1.5, 'braking on the flow velocity while searching', unit='1/s', low=0.0, high=10.0,
                                 live=True)
     search_hold_kp: float = param(1.0, 'pull back to where the search began (damped by search_brake)',

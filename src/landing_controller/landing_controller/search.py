@@ -55,21 +55,22 @@ class SearchPhases:
         if elapsed < c.search_look_time:
             return 'front', self._altitude or c.search_low_altitude, 0.0
         elapsed -= c.search_look_time
-        stages = (('front', c.search_far_altitude, c.search_yaw_rate),
-                  ('front', c.search_mid_altitude, c.search_yaw_rate),
-                  ('bottom', c.search_wide_altitude, c.search_wide_yaw_rate),
-                  ('front', c.search_low_altitude, c.search_yaw_rate))
-        cycle = sum(self._climb_time(stages[k - 1][1], height) + self._turn_time(rate)
-                    for k, (_, height, rate) in enumerate(stages))
+        full = 2 * math.pi
+        stages = (('front', c.search_far_altitude, c.search_yaw_rate, full),
+                  ('front', c.search_mid_altitude, c.search_yaw_rate, full),
+                  ('bottom', c.search_wide_altitude, c.search_wide_yaw_rate, c.search_wide_turn),
+                  ('front', c.search_low_altitude, c.search_yaw_rate, full))
+        cycle = sum(self._climb_time(stages[k - 1][1], height) + self._turn_time(rate, turn)
+                    for k, (_, height, rate, turn) in enumerate(stages))
         first = self._climb_time(self._search_altitude, stages[0][1]) - self._climb_time(stages[-1][1], stages[0][1])
         if elapsed >= cycle + first:  # the first cycle climbs from where the search began, the others from low
             elapsed = (elapsed - first) % cycle + first
         previous = self._search_altitude
-        for camera, height, rate in stages:
+        for camera, height, rate, turn in stages:
             climb = self._climb_time(previous, height)
-            if elapsed < climb + self._turn_time(rate):
+            if elapsed < climb + self._turn_time(rate, turn):
                 return camera, height, self._stepped(elapsed - climb, rate)
-            elapsed -= climb + self._turn_time(rate)
+            elapsed -= climb + self._turn_time(rate, turn)
             previous = height
         return stages[-1][0], stages[-1][1], 0.0
 
@@ -80,9 +81,9 @@ class SearchPhases:
             return self.c.search_climb_time
         return min(self.c.search_climb_time, math.log(max(abs(height - start) / 0.1, 1.0)) / self.c.search_kp_z)
 
-    def _turn_time(self, rate: float) -> float:
-        """Seconds of a full turn in steps at rate, with a pause after each."""
-        steps = math.ceil(2 * math.pi / (rate * self.c.search_step_time))
+    def _turn_time(self, rate: float, turn: float = 2 * math.pi) -> float:
+        """Seconds of a turn by `turn` rad (a full one by default) in steps at rate, with a pause after each."""
+        steps = math.ceil(turn / (rate * self.c.search_step_time))
         return steps * (self.c.search_step_time + self.c.search_pause_time)
 
     def _stepped(self, into: float, rate: float) -> float:
