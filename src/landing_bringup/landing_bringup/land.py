@@ -164,7 +164,7 @@ def main(argv=None, stop: threading.Event | None = None) -> int:
             code, outcome = _bring_down(args, monitor, children, code, outcome)
     finally:
         children.stop()
-    summary = report(monitor.series, outcome, code, args, run_dir)
+    summary = report(monitor.series, outcome, code, args, run_dir, pad_file=_given_pad(argv_of, params))
     _print_outcome(outcome, summary, run_dir)
     rclpy.try_shutdown()
     return code
@@ -203,7 +203,8 @@ def _lockstep(args, run_dir: Path, stop: threading.Event) -> int:
         result = run.result(f'a core failed at {run.t:.2f} s: {type(exc).__name__}: {exc}', 3)
     wall = time.perf_counter() - started
     summary = report(result.series, result.outcome, result.code, args, run_dir,
-                      {'counters': result.counters, 'simulated_s': round(run.t, 3), 'wall_s': round(wall, 3)})
+                      {'counters': result.counters, 'simulated_s': round(run.t, 3), 'wall_s': round(wall, 3)},
+                      pad_file=run.pad)
     _print_outcome(result.outcome, summary, run_dir)
     print(f'{run.t:.1f} s of simulated time in {wall:.1f} s ({run.t / wall:.1f}x real time)')
     return result.code
@@ -301,6 +302,12 @@ def _commands(args, params: str, real: bool) -> dict[str, list[str]]:
     commands['landing_controller'] = [executable('landing_controller', 'landing_controller_node'), *ros,
                                       *geofence_arguments(pad or configured_pad(params), params)]
     return commands
+
+
+def _given_pad(commands: dict[str, list[str]], params: str) -> str | None:
+    """The pad file aruco_pose was given: on its command line, else in the parameters file (None: its default)."""
+    given = [a.split(':=', 1)[1] for a in commands['aruco_pose'] if a.startswith('pad_file:=')]
+    return given[-1] if given else configured_pad(params)
 
 
 def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: threading.Event,

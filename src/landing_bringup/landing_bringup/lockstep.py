@@ -77,6 +77,7 @@ class Lockstep:
 
     def __init__(self, scenario: str | Path, params_file: str | Path):
         pad = scenario_pad(load_scenario(scenario))
+        self.pad = pad  # the pad file flown to (the report draws it)
         self.t = 0.0
         self.emulator = emulator_from_scenario(scenario)
         self.emulator.clock = lambda: self.t

@@ -88,7 +88,7 @@ def run(args, params: str, pad: str, run_dir: Path, env: dict, interrupted: thre
     (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'series': series, 'arguments': vars(args)},
                                                     default=str))
     if not args.no_plots:
-        write_plots(series, run_dir)
+        write_plots(series, run_dir, pad)
     print(comparison(summary) + f'\n{outcome}\nrun folder: {run_dir}')
     return code
 
@@ -116,7 +116,7 @@ def run_offline(args, params: str, pad: str, run_dir: Path) -> int:
     (run_dir / 'report.json').write_text(json.dumps({'summary': summary, 'series': series, 'arguments': vars(args)},
                                                     default=str))
     if not args.no_plots:
-        write_plots(series, run_dir)
+        write_plots(series, run_dir, pad)
     print(comparison(summary) + f"\n{summary['outcome']} ({summary['faster_than_real_time']}x real time)"
                                 f'\nrun folder: {run_dir}')
     return 0

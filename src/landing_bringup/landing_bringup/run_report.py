@@ -56,8 +56,10 @@ def unsafe_events(s: dict, landing_error: float | None, geofence: float = 6.0) -
     return events
 
 
-def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | None = None) -> dict:
-    """report.json (the summary, the series, the arguments, and extra) and the plots; returns the summary."""
+def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | None = None,
+           pad_file: str | None = None) -> dict:
+    """report.json (the summary, the series, the arguments, and extra) and the plots (of the pad of pad_file, or the
+    paper's); returns the summary."""
     phases = s['phase']
     start = next((t for t, p in phases if p not in ('idle',)), None)
     end = next((t for t, p in phases if p == 'landed'), None)
@@ -84,5 +86,5 @@ def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | 
     content = {'summary': summary, 'series': s, 'arguments': vars(args), **(extra or {})}
     (run_dir / 'report.json').write_text(json.dumps(content, default=str))
     if not args.no_plots:
-        write_plots(s, run_dir)
+        write_plots(s, run_dir, pad_file)
     return summary

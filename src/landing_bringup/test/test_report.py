@@ -1,6 +1,8 @@
-"""What the run report calls unsafe, from the ground truth of a run, and what its summary says of a moving pad."""
+"""What the run report calls unsafe, from the ground truth of a run, what its summary says of a moving pad, and where
+its top-down picture puts the touchdown."""
 import math
 from argparse import Namespace
+from pathlib import Path
 
 from landing_bag.series import Odometry
 
@@ -85,3 +87,24 @@ def test_a_truth_that_stopped_before_the_touchdown_gives_no_error_and_says_why(t
     summary = report(s, 'landed', 0, Namespace(no_plots=True), tmp_path)
     assert summary['landing_error_m'] is None and summary['unsafe'] == []
     assert 'no ground truth at touchdown (the nearest 11.0 s away)' in summary['events'][-1][1]
+
+
+def test_the_top_down_view_marks_the_touchdown_from_the_truth_or_else_from_the_last_fix(tmp_path):
+    """In simulation the touchdown is the truth's when the drone was declared landed; on a real drone (no truth) the
+    last vision fix before it; a run that never landed has none. The picture is drawn either way, with the pad's
+    own markers, or the paper's when its file cannot be read."""
+    from landing_bag.series import Fix, typed
+    from landing_bringup.plots import touchdown, write_plots
+    pads = Path(__file__).resolve().parents[3] / 'config' / 'pads'
+    s = _series([(0, -2, -1, 0.8), (5, 0, 0, 0.8), (8, 0.03, -0.02, 0.3), (9, 0.02, 0.01, 0.05)],
+                [(0, 'idle'), (1, 'approach'), (4, 'align'), (8.5, 'touchdown'), (9.2, 'landed')])
+    s['vision'] = [Fix(7.5, 0.04, 0.0, 0.35), Fix(8.1, 0.03, -0.01, 0.33), Fix(9.5, 0.5, 0.5, 0.0)]
+    assert touchdown(typed(s)) == ((0.02, 0.01), 'truth')
+    real = dict(s, truth=[])
+    (x, y), source = touchdown(typed(real))
+    assert (x, y) == (0.03, -0.01) and source == 'last fix, 1.1 s before, at 0.33 m'
+    assert touchdown(typed(dict(s, phase=s['phase'][:-1]))) is None
+    for k, (series, pad) in enumerate(((s, pads / 'multisize_apriltag.yaml'), (real, tmp_path / 'missing.yaml'))):
+        (tmp_path / str(k)).mkdir()
+        write_plots(series, tmp_path / str(k), str(pad))
+        assert (tmp_path / str(k) / 'top_down.png').stat().st_size > 10_000
