@@ -94,13 +94,13 @@ def _top_down(plt, s: dict, pad: tuple[Pad, str], path: Path) -> None:
             ax.add_patch(Polygon(marker.corners()[:, :2], closed=True, facecolor='0.2', alpha=0.45,
                                  label=f'marker ({pad[1]})' if k == 0 else None))
         for key, style, label in LINES:
-            if key != track_key and s.get(key) and key != 'truth':
+            if key not in (track_key, 'truth') and s.get(key):
                 ax.plot([r.x for r in s[key]], [r.y for r in s[key]], style, label=label, markersize=2,
                         linewidth=0.8, alpha=0.6)
         ax.plot([r.x for r in track], [r.y for r in track], '-', color='0.3', linewidth=0.8)
-        ends = [c.t for c in s.get('phase', []) if c.phase in ('landed',)]
+        landed = next((c.t for c in s.get('phase', []) if c.phase == 'landed'), float('inf'))
         for k, change in enumerate(phases):
-            end = phases[k + 1].t if k + 1 < len(phases) else (ends[0] if ends else float('inf'))
+            end = phases[k + 1].t if k + 1 < len(phases) else landed
             points = [(r.x, r.y) for r in track if change.t <= r.t <= end]
             if len(points) > 1:
                 segments = LineCollection([points], colors=[colours[change.phase]], linewidths=2.2,
