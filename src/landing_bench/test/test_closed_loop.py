@@ -215,6 +215,23 @@ def test_the_touchdown_gate_passes_a_centred_estimate_and_lands_below_land_heigh
     assert 'land' in controller.step(5.0, low, 'flying').actions
 
 
+@pytest.mark.parametrize('retries_used, off, then', [(0, 0.07, 'align'), (3, 0.07, 'touchdown'),
+                                                       (3, 0.15, 'aborted')])
+def test_a_touchdown_pushed_off_the_pad_aligns_again_or_with_no_retry_left_lands_on_the_sheet(retries_used, off,
+                                                                                                  then):
+    """A gust (or a link drop) pushes the drone past touchdown_retreat on its way down: a retry while one is left;
+    then, still within touchdown_keep of the pad (on the sheet), it lands, since the abort lands where it is too."""
+    from landing_controller.phases import Estimate
+    controller = _at_the_gate(0.005)[1]
+    controller.retries = retries_used
+    c = controller.c
+    assert c.touchdown_retreat < 0.07 < c.touchdown_keep < 0.15
+    pushed = Estimate(5.0, np.array([off, 0.0, c.land_height - 0.01]), np.zeros(3), 0.0, 0.02)
+    decision = controller.step(5.0, pushed, 'flying')
+    assert decision.phase == then, controller.reason
+    assert then == 'aborted' or ('land' in decision.actions) is (then == 'touchdown')  # the abort's own land aside
+
+
 def test_the_land_command_leads_a_fast_descent_and_waits_for_a_slow_one():
     """Above land_height: a descent that will pass it before the command arrives gets the command now."""
     from landing_controller.phases import Estimate

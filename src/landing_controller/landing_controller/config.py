@@ -169,9 +169,12 @@ class ControllerConfig:
     relocate_timeout: float = param(70.0, 'longest relocation (the front look, the wide look and the front turns '
                                     'at three heights take about 60 s)', unit='s', low=1.0, high=600.0, live=True)
     descend_timeout: float = param(20.0, 'longest descent', unit='s', low=1.0, high=600.0, live=True)
-    touchdown_retreat: float = param(0.05, 'farther than this off the pad in the touchdown before the land command '
-                                     '(a link drop left it hovering near the floor, drifting): back to align',
+    touchdown_retreat: float = param(0.06, 'farther than this off the pad in the touchdown before the land command '
+                                     '(a gust, or a link drop that left it hovering near the floor): back to align',
                                      unit='m', low=0.01, high=1.0, live=True)
+    touchdown_keep: float = param(0.09, 'with no retry left, a touchdown this near the pad lands on it rather than '
+                                  "aborting (an abort lands where the drone is, too): the A4 sheet's half-width is "
+                                  '10.5 cm', unit='m', low=0.01, high=1.0, live=True)
     touchdown_timeout: float = param(6.0, 'longest touchdown: then the land command (again), wherever the height '
                                      'estimate says the drone is', unit='s', low=0.5, high=60.0, live=True)
     battery_min: float = param(0.15, 'below this battery fraction, land now', low=0.0, high=0.9, live=True)

@@ -79,8 +79,8 @@ class DescentPhases:
                 return HOVER
         self._stale_since = None
         off = 0.0 if est is None else float(np.linalg.norm(est.position[:2] + self._pad_lead(est)))
-        if self._land_sent_at is None and off > self.c.touchdown_retreat:  # pushed off the pad on the way down
-            return self._retry(t, f'{100 * off:.0f} cm off the pad in the touchdown')  # (a link drop): align again
+        if self._land_sent_at is None and off > self._retreat_bound():  # pushed off the pad on the way down (a
+            return self._retry(t, f'{100 * off:.0f} cm off the pad in the touchdown')  # gust, a link drop): again
         overdue = t - self.since > self.c.touchdown_timeout  # the floor stopped a descent the height missed
         if self._land_sent_at is None and (est is None or overdue or self._height_ahead(est) < self.c.land_height):
             self._actions.append(Action.LAND)
@@ -99,6 +99,11 @@ class DescentPhases:
             self._actions.append(Action.LAND)  # ask again
             self._land_sent_at = t
         return HOVER
+
+    def _retreat_bound(self) -> float:
+        """How far off the pad the touchdown may be before it aligns again: touchdown_retreat while a retry is
+        left; then touchdown_keep, since the abort a retry would give lands where the drone is all the same."""
+        return self.c.touchdown_retreat if self.retries < self.c.max_retries else self.c.touchdown_keep
 
     def _carried(self, est: Estimate) -> np.ndarray:
         """Where the landing manoeuvre takes the drone against the pad, from where it is at the land command: it
