@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'aruco_pose_node = aruco_pose.entry:main',
             'detect_folder = aruco_pose.detect_folder:main',
+            'calibrate = aruco_pose.calib.cli:main',
         ],
     },
 )

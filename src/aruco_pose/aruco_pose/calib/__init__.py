@@ -1,0 +1,1 @@
+"""Camera calibration from views of a chessboard or a ChArUco board (the calibrate command)."""
