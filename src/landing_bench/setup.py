@@ -19,6 +19,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'bench_calibrate = landing_bench.bench_calibrate:main',
             'bench_landing = landing_bench.bench_landing:main',
             'bench_sim = landing_bench.bench_sim:main',
             'bench_link = landing_bench.bench_link:main',

@@ -25,6 +25,16 @@ class Lens:
     D: np.ndarray
 
 
+# Two lenses with strong plumb_bob distortion that calibrate is tested and benchmarked on: a wide 4:3 one with barrel
+# distortion, and a 16:9 one like the AR.Drone's front camera, decentred.
+LENSES = {
+    'wide': Lens(640, 480, np.array([[560.0, 0, 322.5], [0, 558.0, 238.2], [0, 0, 1]]),
+                 np.array([-0.38, 0.16, 0.0012, -0.0008, 0.0])),
+    'front': Lens(640, 360, np.array([[575.0, 0, 309.4], [0, 573.5, 187.6], [0, 0, 1]]),
+                  np.array([-0.52, 0.31, -0.0015, 0.0021, 0.0])),
+}
+
+
 @dataclass(frozen=True)
 class PrintedBoard:
     """A board's printed image: grey levels, the metres per texel, and where the board's object point (0, 0, 0) lies
@@ -114,6 +124,16 @@ def undistorted(u: np.ndarray, v: np.ndarray, K: np.ndarray, D: np.ndarray) -> n
         if max(np.abs(ex).max(), np.abs(ey).max()) < 1e-12:
             return np.column_stack([x, y])
     raise ValueError('the lens does not map back to rays over the whole image (it folds back inside it)')
+
+
+def rendered_views(lens: Lens, board: PrintedBoard, extent: tuple[float, float], count: int, seed: int = 0,
+                   **pose_options) -> list[np.ndarray]:
+    """count views of a board (extent: its corners' span, m) through lens, held as view_poses holds it (its
+    options), with a real sensor's blur (0.5 px) and noise (1.5 grey levels)."""
+    rng = np.random.default_rng(seed)
+    renderer = BoardRenderer(lens, board)
+    return [renderer.render(r, t, noise_sigma=1.5, blur_sigma=0.5, rng=rng)
+            for r, t in view_poses(lens, extent, count, rng, **pose_options)]
 
 
 def view_poses(lens: Lens, extent: tuple[float, float], count: int, rng: np.random.Generator,

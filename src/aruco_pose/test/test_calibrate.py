@@ -9,7 +9,7 @@ import sys
 import cv2
 import numpy as np
 import pytest
-from ardrone_sim.board_render import BoardRenderer, Lens, printed_charuco, printed_chessboard, view_poses
+from ardrone_sim.board_render import LENSES, Lens, printed_charuco, printed_chessboard, rendered_views
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Image
 
@@ -18,14 +18,9 @@ from landing_common.testing import peer_node, spun_nodes
 
 from aruco_pose.calib.board import DICTIONARIES, Board
 from aruco_pose.calib.cli import main
+from aruco_pose.calib.solve import mapping_difference
 from aruco_pose.camera import CameraModel
 
-LENSES = {  # a wide 4:3 lens with barrel distortion, and a 16:9 one like the AR.Drone's front camera, decentred
-    'wide': Lens(640, 480, np.array([[560.0, 0, 322.5], [0, 558.0, 238.2], [0, 0, 1]]),
-                 np.array([-0.38, 0.16, 0.0012, -0.0008, 0.0])),
-    'front': Lens(640, 360, np.array([[575.0, 0, 309.4], [0, 573.5, 187.6], [0, 0, 1]]),
-                  np.array([-0.52, 0.31, -0.0015, 0.0021, 0.0])),
-}
 BOARDS = {  # the board, its cameracalibrator options, and how near it is held
     'chessboard': (['--size', '9x6', '--square', '0.025'], (0.25, 0.55)),
     'charuco': (['--pattern', 'charuco', '--size', '7x5', '--square', '0.04', '--charuco_marker_size', '0.03',
@@ -48,11 +43,9 @@ def _printed(pattern: str):
 
 def render_views(lens: Lens, pattern: str, count: int, seed: int = 0, **pose_options) -> list[np.ndarray]:
     """count views of the board through lens, held as a person holds it, with a real sensor's blur and noise."""
-    rng = np.random.default_rng(seed)
-    renderer = BoardRenderer(lens, _printed(pattern))
     extent = (0.2, 0.125) if pattern == 'chessboard' else (0.28, 0.2)
-    poses = view_poses(lens, extent, count, rng, **({'distance': BOARDS[pattern][1]} | pose_options))
-    return [renderer.render(r, t, noise_sigma=1.5, blur_sigma=0.5, rng=rng) for r, t in poses]
+    return rendered_views(lens, _printed(pattern), extent, count, seed,
+                          **({'distance': BOARDS[pattern][1]} | pose_options))
 
 
 def _write(folder, images, start: int = 0):
@@ -70,41 +63,7 @@ def rendered(request, tmp_path_factory):
     return LENSES[lens], pattern, folder
 
 
-def _mapping_difference(K1, D1, K2, D2, width: int, height: int) -> float:
-    """The largest distance (px) between where two calibrations put the same rays, over the central 95 % of the
-    image (the rays through a grid of pixels of the second)."""
-    margin = (1 - 0.95 ** 0.5) / 2
-    u, v = np.meshgrid(np.linspace(margin * width, (1 - margin) * width, 64),
-                       np.linspace(margin * height, (1 - margin) * height, 48))
-    pixels = np.stack([u.ravel(), v.ravel()], axis=1).reshape(-1, 1, 2)
-    rays = cv2.undistortPoints(pixels, K2, D2, criteria=(3, 200, 1e-14)).reshape(-1, 2)
-    points = np.column_stack([rays, np.ones(len(rays))]).reshape(-1, 1, 3)
-    projected, _ = cv2.projectPoints(points, np.zeros(3), np.zeros(3), K1, D1)
-    return float(np.linalg.norm(projected.reshape(-1, 2) - pixels.reshape(-1, 2), axis=1).max())
-
-
-def opencv_calibration(folder, pattern: str, size: tuple[int, int]):
-    """OpenCV's own calibration of the same images, as its tutorial makes it: every image its detector finds the
-    board in (findChessboardCornersSB, or CharucoDetector), into calibrateCamera with k3 fixed."""
-    board = _board(pattern)
-    objects, images = [], []
-    for file in sorted(folder.iterdir()):
-        gray = cv2.imread(str(file), cv2.IMREAD_GRAYSCALE)
-        if pattern == 'chessboard':
-            found, corners = cv2.findChessboardCornersSB(gray, (9, 6), flags=cv2.CALIB_CB_ACCURACY)
-            if found:
-                objects.append(board._points)
-                images.append(corners)
-        else:
-            corners, ids, _, _ = board._detector.detectBoard(gray)
-            if ids is not None and len(ids) >= 8:
-                objects.append(board._points[ids.ravel()])
-                images.append(corners)
-    _, K, D, _, _ = cv2.calibrateCamera(objects, images, size, None, None, flags=cv2.CALIB_FIX_K3)
-    return K, D.ravel()
-
-
-def test_the_lens_is_found_within_its_truth_and_as_opencv_finds_it(rendered, tmp_path, capsys):
+def test_the_lens_is_found_within_its_truth(rendered, tmp_path, capsys):
     lens, pattern, folder = rendered
     out = tmp_path / 'camera.yaml'
     assert main(['--images', str(folder), *BOARDS[pattern][0], '--camera_name', 'test_cam', '-o', str(out)]) == 0
@@ -113,11 +72,7 @@ def test_the_lens_is_found_within_its_truth_and_as_opencv_finds_it(rendered, tmp
     for axis in (0, 1):
         assert abs(camera.K[axis, axis] / lens.K[axis, axis] - 1) < 0.003, camera.K
         assert abs(camera.K[axis, 2] - lens.K[axis, 2]) < 1.0, camera.K
-    K, D = opencv_calibration(folder, pattern, (lens.width, lens.height))
-    ours = _mapping_difference(camera.K, camera.D, lens.K, lens.D, lens.width, lens.height)
-    theirs = _mapping_difference(K, D, lens.K, lens.D, lens.width, lens.height)
-    assert _mapping_difference(camera.K, camera.D, K, D, lens.width, lens.height) < 0.3 or ours < theirs, \
-        (ours, theirs)
+    assert mapping_difference(camera.K, camera.D, lens.K, lens.D, (lens.width, lens.height)) < 1.0  # px, the worst ray
     report = json.loads((tmp_path / 'camera_report.json').read_text())
     assert report['views_found'] == 30 and report['views_used'] + len(report['views_refused']) == 30
     assert report['views_used'] >= 15 and report['rms_px'] < 0.3 and report['trusted'], report['warnings']

@@ -79,6 +79,14 @@ class Board:
         """How many corners the whole board has."""
         return len(self._points)
 
+    def object_points(self, ids: np.ndarray | None = None) -> np.ndarray:
+        """The board's corners (N x 3, m): all of them in OpenCV's order, or those of the ChArUco corner ids."""
+        return self._points if ids is None else self._points[np.asarray(ids, int)]
+
+    def charuco_detector(self) -> cv2.aruco.CharucoDetector:
+        """OpenCV's detector of this ChArUco board."""
+        return self._detector
+
     def find(self, gray: np.ndarray) -> Corners | str:
         """The board's corners in a mono8 image, or why there are none to use ('no board', 'too few corners')."""
         if self.pattern == 'chessboard':

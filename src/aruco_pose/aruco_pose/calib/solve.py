@@ -122,6 +122,23 @@ def _warnings(c: Calibration, images: list[np.ndarray]) -> list[str]:
     return warnings
 
 
+def mapping_difference(K1: np.ndarray, D1: np.ndarray, K2: np.ndarray, D2: np.ndarray, size: tuple[int, int],
+                       share: float = 0.95) -> float:
+    """The largest distance (px) between where two calibrations put the same rays, over the central share of the
+    image's area (the rays through a grid of pixels of the second): how far apart two lenses really are, whatever
+    their parameters' trade-offs."""
+    width, height = size
+    margin = (1 - share ** 0.5) / 2
+    u, v = np.meshgrid(np.linspace(margin * width, (1 - margin) * width, 64),
+                       np.linspace(margin * height, (1 - margin) * height, 48))
+    pixels = np.stack([u.ravel(), v.ravel()], axis=1).reshape(-1, 1, 2)
+    criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 200, 1e-14)
+    rays = cv2.undistortPoints(pixels, K2, D2, criteria=criteria).reshape(-1, 2)
+    points = np.column_stack([rays, np.ones(len(rays))]).reshape(-1, 1, 3)
+    projected, _ = cv2.projectPoints(points, np.zeros(3), np.zeros(3), K1, D1)
+    return float(np.linalg.norm(projected.reshape(-1, 2) - pixels.reshape(-1, 2), axis=1).max())
+
+
 def camera_yaml(c: Calibration, camera_name: str) -> str:
     """The calibration as camera_calibration_parsers writes it (a monocular camera: P from the undistorted view's
     optimal camera matrix at alpha 0, as cameracalibrator does)."""
