@@ -21,6 +21,7 @@ setup(
     entry_points={
         'console_scripts': [
             'land = landing_bringup.entry:land',
+            'preflight = landing_bringup.entry:preflight',
             'evaluate = landing_bringup.evaluate:main',
             'pose_demo = landing_bringup.pose_demo:main',
         ],

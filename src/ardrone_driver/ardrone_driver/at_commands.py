@@ -132,6 +132,9 @@ class ConfigQueue:
         self.retries = retries
         self.failed: list[str] = []
         self.done: list[str] = []
+        self.round_trips: deque[float] = deque(maxlen=20)  # s from a CONFIG sent to the navdata that ACKs it
+        self.measured = 0  # round trips measured so far
+        self._sent_at: float | None = None
         self._phase = 'idle'
         self._ticks = 0
         self._tries = 0
@@ -146,14 +149,24 @@ class ConfigQueue:
         """Whether a config is waiting or in its send-acknowledge cycle."""
         return self._phase != 'idle' or bool(self.queue)
 
-    def step(self, sequencer: CommandSequencer, state: int | None) -> list[str]:
-        """The AT commands that move the config cycle on, given the drone's state word (None: no navdata yet)."""
+    def acked(self, now: float) -> None:
+        """Navdata with the ACK bit arrived at now (monotonic s): the first after a CONFIG's first sending gives the
+        link's round trip (the AT datagram out, the drone's next navdata back)."""
+        if self._phase == 'wait_ack' and self._sent_at is not None:
+            self.round_trips.append(now - self._sent_at)
+            self.measured += 1
+            self._sent_at = None
+
+    def step(self, sequencer: CommandSequencer, state: int | None, now: float | None = None) -> list[str]:
+        """The AT commands that move the config cycle on, given the drone's state word (None: no navdata yet) and
+        the time they go out (monotonic s, for the round trip; None: not measured)."""
         acked = state is not None and bool(state & StateBit.COMMAND_ACK)
         if self._phase == 'idle':
             if acked:
                 return [sequencer.ctrl(5)]  # a stale ACK from before: clear it first
             if not self.queue:
                 return []
+            self._sent_at = now
             return self._send(sequencer)
         self._ticks += 1
         if self._phase == 'wait_ack':
@@ -167,6 +180,7 @@ class ConfigQueue:
                     self.failed.append(self.queue.popleft().key)
                     self._phase = 'idle'
                     return []
+                self._sent_at = None  # a datagram or its ACK lost: no round trip from this one
                 return self._send(sequencer, retry=True)
             return []
         if acked:  # clear_ack: keep asking until the bit drops

@@ -65,6 +65,8 @@ class Controller:
         self._asked_since_navdata = False
         self.link.last_navdata = now
         self.state = packet.state
+        if packet.state & StateBit.COMMAND_ACK:
+            self.configs.acked(now)
         if packet.state & StateBit.COM_WATCHDOG:
             self._once.append('COMWDG')
         if packet.state & StateBit.NAVDATA_BOOTSTRAP and not self.configs.busy:
@@ -125,7 +127,7 @@ class Controller:
             self._pcmd = HOVER
         out.append(s.pcmd(pcmd.roll, pcmd.pitch, pcmd.gaz, pcmd.yaw, pcmd.hover))
         if self.link.connected:
-            out += self.configs.step(s, self.state)
+            out += self.configs.step(s, self.state, now)
         return out
 
     def _emergency_due(self, now: float) -> bool:

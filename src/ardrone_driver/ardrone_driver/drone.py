@@ -68,6 +68,12 @@ class Drone:
                 self.controller.flat_trim()
         return not flying
 
+    def config_report(self) -> tuple[int, list[float], int]:
+        """(CONFIG round trips measured so far, the last of them in s, CONFIGs never acknowledged)."""
+        with self.lock:
+            configs = self.controller.configs
+            return configs.measured, list(configs.round_trips), len(configs.failed)
+
     def link_status(self) -> LinkStatus:
         """A copy of what the controller knows of the link (connected, gaps, when the last one began and ended)."""
         with self.lock:

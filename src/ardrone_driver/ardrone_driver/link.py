@@ -116,6 +116,7 @@ class DroneLink:
                 continue
             last_packet = received
             self.stats['navdata'] += 1
+            self.stats['navdata_missing'] = sequencer.missing
             with self.lock:
                 self.controller.on_navdata(packet, received)
             self.on_navdata(packet, received)

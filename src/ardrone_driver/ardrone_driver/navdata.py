@@ -246,10 +246,15 @@ class Sequencer:
     def __init__(self):
         self.last: int | None = None
         self.out_of_order = 0
+        self.missing = 0  # sequence numbers skipped: packets the link lost (or the drone never sent)
 
     def accept(self, packet: Navdata) -> bool:
-        """Whether to use packet (its sequence is newer, or the drone restarted its count); counts the others."""
-        if packet.state >> 30 & 1 or self.last is None or packet.sequence > self.last:
+        """Whether to use packet (its sequence is newer, or the drone restarted its count); counts the others, and
+        the sequence numbers skipped."""
+        restarted = bool(packet.state >> 30 & 1)
+        if restarted or self.last is None or packet.sequence > self.last:
+            if not restarted and self.last is not None:
+                self.missing += packet.sequence - self.last - 1
             self.last = packet.sequence
             return True
         self.out_of_order += 1

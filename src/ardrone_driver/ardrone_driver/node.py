@@ -1,6 +1,7 @@
 """ROS 2 node of the AR.Drone 2.0 driver: maps DroneLink's navdata and video onto ardrone_autonomy's topics, and
 cmd_vel, takeoff, land, reset and the camera and flat-trim services onto the Controller. The sockets live in
-DroneLink's threads; the executor only handles messages and a 5 Hz state timer.
+DroneLink's threads; the executor only handles messages, a 5 Hz state timer and the link's /diagnostics at 1 Hz
+(navdata packets received and missing, each CONFIG's round trip: what `preflight` measures the link by).
 
 One commander (`commander_only`, which `land` sets): cmd_vel, takeoff and reset are then taken only from publishers
 that offer COMMANDER_QOS (the landing controller's), whose liveliness is asserted by each command; any other
@@ -14,6 +15,7 @@ import os
 import time
 
 from ament_index_python.packages import get_package_share_directory
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
@@ -102,6 +104,8 @@ class ArdroneDriver(Node):
                               on_error=lambda text: self.get_logger().warning(text), video=p['video'],
                               lock=self.drone.lock)
         self.create_timer(0.2, self.publish_state)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_timer(1.0, self.publish_diagnostics)
         self.link.start()
         self.get_logger().info(f"talking to the AR.Drone at {p['drone_ip']} (AT {p['at_port']}, navdata "
                                f"{p['navdata_port']} -> local {self.link.navdata_local_port}, video {p['video_port']})")
@@ -297,6 +301,25 @@ class ArdroneDriver(Node):
                                       f'({link.gaps} gaps so far); hover until a new command')
             self._video_back_after = link.back_at
         self._link_told = (link.gaps, link.back_at)
+
+    def publish_diagnostics(self) -> None:
+        """/diagnostics: the link's counters since the driver started (navdata packets received and missing from
+        their sequence numbers, at which rate they should come) and the last CONFIG round trips, in ms."""
+        measured, round_trips, failed = self.drone.config_report()
+        stats = self.link.stats
+        values = {'navdata_packets': stats['navdata'], 'navdata_missing': stats['navdata_missing'],
+                  'navdata_expected_hz': 200 if self.p['navdata_full'] else 15,
+                  'config_round_trips': measured, 'configs_failed': failed,
+                  'config_round_trip_ms': ' '.join(f'{1000 * t:.1f}' for t in round_trips),
+                  'video_frames': self.counters['frames']}
+        connected = self.drone.connected
+        status = DiagnosticStatus(level=DiagnosticStatus.OK if connected else DiagnosticStatus.ERROR,
+                                  name='ardrone_driver: link', message='connected' if connected else 'no navdata',
+                                  hardware_id=self.p['drone_ip'],
+                                  values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.diagnostics_pub.publish(array)
 
     def _set_state(self, state: str) -> None:
         if state != self._state:

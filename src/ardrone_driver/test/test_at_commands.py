@@ -60,3 +60,20 @@ def test_unacknowledged_config_is_retried_then_dropped_and_counted():
     q.put('control:outdoor', False)
     sent = [q.step(s, 0) for _ in range(8)]
     assert sum(1 for out in sent if out) == 2 and q.failed == ['control:outdoor'] and not q.busy
+
+
+def test_a_configs_round_trip_runs_from_its_first_sending_to_the_navdata_that_acks_it():
+    s, q = CommandSequencer(), ConfigQueue(ids=None, timeout_ticks=2, retries=1)
+    q.put('video:video_channel', 1)
+    q.step(s, 0, now=10.0)
+    q.acked(10.034)  # the ACK bit in the navdata that arrived then
+    q.acked(10.040)  # and still set in the next packets: counted once
+    assert list(q.round_trips) == pytest.approx([0.034]) and q.measured == 1
+    q.step(s, StateBit.COMMAND_ACK, now=10.05)
+    q.step(s, 0, now=10.08)
+    q.put('control:outdoor', False)
+    q.step(s, 0, now=11.0)
+    q.step(s, 0, now=11.03)
+    q.step(s, 0, now=11.06)  # not acknowledged within 2 ticks: sent again, and that one is not timed
+    q.acked(11.1)
+    assert q.measured == 1

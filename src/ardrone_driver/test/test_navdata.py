@@ -90,4 +90,6 @@ def test_sequence_rule_and_com_watchdog(captures):
     seq = Sequencer()
     assert seq.accept(p) and not seq.accept(p) and seq.out_of_order == 1
     restarted = decode(_read(captures, 'navdata_bootstrap.bin'))  # com watchdog set, sequence 1
-    assert seq.accept(restarted) and seq.last == 1
+    assert seq.accept(restarted) and seq.last == 1 and seq.missing == 0  # a restart skips nothing
+    later = decode(_read(captures, 'navdata_demo_inflight.bin'))
+    assert seq.accept(later) and seq.missing == later.sequence - 2  # the numbers between 1 and it: lost

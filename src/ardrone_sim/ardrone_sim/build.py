@@ -63,7 +63,7 @@ def emulator_from_scenario(path: str | Path, host: str = '127.0.0.1', ports: tup
                        sonar_dropout=sc.sonar_dropout, navdata_loss=sc.navdata_loss, at_loss=sc.at_loss,
                        video_latency_max=sc.video_latency_max, frame_loss=sc.frame_loss,
                        video_bitrate=sc.video_bitrate, ground_effect_height=sc.ground_effect_height,
-                       real_time_factor=real_time_factor))
+                       battery=sc.battery, dead_camera=sc.dead_camera, real_time_factor=real_time_factor))
     front = load_camera(share / 'camera' / 'ardrone_front.yaml')
     emulator.frame_source = CameraScene(
         load_pad(scenario_pad(sc)), front, load_camera(share / 'camera' / 'ardrone_bottom.yaml'), noise=sc.image_noise,

@@ -82,6 +82,7 @@ class EmulatorConfig:
     frame_loss: float = 0.0             # fraction of frames never captured
     video_bitrate: int = 0              # kbit/s of the H.264 encoder (0: constant quality)
     ground_effect_height: float = 0.0   # m (0: no ground effect)
+    dead_camera: str = ''               # front or bottom: streams nothing while selected ('': none)
     real_time_factor: float = 1.0       # simulated seconds per wall second
 
 

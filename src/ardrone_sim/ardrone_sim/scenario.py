@@ -53,6 +53,8 @@ class SimScenario:
     link_drops: list = field(default_factory=list)        # [{at: s, duration: s, within: m, below: m}]
     video_stalls: list = field(default_factory=list)      # [{at: s, duration: s}]
     pad_motion: dict = field(default_factory=dict)        # {kind: still|line|circle|wander, speed: m/s, ...}
+    battery: float = 0.9                # fraction of charge navdata reports
+    dead_camera: str = ''               # front or bottom: a camera that streams nothing while selected ('': none)
 
     def pad_mover(self) -> PadMotion:
         """The pad's motion over the floor (pad_motion.py), checked."""
@@ -122,5 +124,9 @@ def _check(path, scenario: SimScenario) -> None:
     low, high = scenario.gain_range
     if not 0.0 < low <= high:
         raise ScenarioError(f'{path}: gain_range needs 0 < low <= high, not {scenario.gain_range!r}')
+    if not 0.0 <= scenario.battery <= 1.0:
+        raise ScenarioError(f'{path}: battery must be a fraction in [0, 1], not {scenario.battery!r}')
+    if scenario.dead_camera not in ('', 'front', 'bottom'):
+        raise ScenarioError(f"{path}: dead_camera must be '', front or bottom, not {scenario.dead_camera!r}")
     if max(abs(a) for a in scenario.attitude_bias) > 0.1:
         raise ScenarioError(f'{path}: attitude_bias beyond 0.1 rad (6 degrees) is not a trimmed drone')

@@ -46,6 +46,9 @@ class VideoSource:
             self.stats['video_frames_stalled'] += 1
             latency = max(latency, held - self.flight_time())
         channel = int(self.settings.get('video:video_channel', '0'))
+        if self.config.dead_camera and channel == ('front', 'bottom').index(self.config.dead_camera):
+            self.stats['video_frames_dead_camera'] += 1
+            return latency, None
         state = self.state_in_pad()  # what the camera sees: the pad where it is now
         distance = float(np.hypot(*state.position[:2]))
         markers = not self.config.disturbances.occluded(channel, self.flight_time(), distance)

@@ -8,3 +8,11 @@ def land() -> int:
     stop = stop_on_signals()
     from .land import main
     return main(stop=stop)
+
+
+def preflight() -> int:
+    """The preflight executable: land --preflight-only (the driver, and the simulated drone without --drone-ip)."""
+    import sys
+    stop = stop_on_signals()
+    from .land import main
+    return main(['--preflight-only', *sys.argv[1:]], stop=stop)

@@ -14,8 +14,14 @@ landed, for --land-wait seconds at most (a link that is down comes back; the dri
 AT tick), printing what it is doing; if it never hears that, it says so plainly and exits 4. A second Ctrl-C exits at
 once (with that warning, if the drone was not seen landed).
 
-Exit codes: 0 landed (or replayed), 1 aborted or timed out (and landed in place), 2 could not start (the domain in
-use, too), 3 a node died, 4 the drone may still be flying (its landing was never confirmed), 130 interrupted.
+Before a real take-off (--drone-ip; --preflight on the simulated drone) it checks the drone (preflight.py): the
+battery, landed and level, flat trim, navdata at full rate, the link's loss and round trip, each camera streaming at
+its calibration's size; a failed check refuses the take-off, unless --skip-check names it. --preflight-only (the
+`preflight` command) starts only the driver (and the simulated drone) and runs the checks.
+
+Exit codes: 0 landed (or replayed, or every preflight check passed), 1 aborted or timed out (and landed in place), 2
+could not start (the domain in use, too), 3 a node died, 4 the drone may still be flying (its landing was never
+confirmed), 5 the preflight refused the take-off, 130 interrupted.
 """
 from __future__ import annotations
 
@@ -40,6 +46,8 @@ from std_srvs.srv import Trigger
 from . import domains, replay
 from .carrier import carrier_arguments, configured_pad, geofence_arguments
 from .monitor import Monitor
+from .preflight import CHECKS, Limits, evaluate, verdict
+from .preflight_run import Preflight
 from .run_report import report
 from .processes import ProcessGroup, executable, free_ports, graph_environment, join_graph
 
@@ -82,6 +90,14 @@ def parse_args(argv):
     parser.add_argument('--land-wait', type=float, default=60.0,
                         help='after an abort, a time-out or Ctrl-C: how long to keep asking the drone to land until '
                              'it says it has (default 60 s; the firmware hovers while the link is down)')
+    parser.add_argument('--preflight', action='store_true',
+                        help='check the drone before the take-off on the simulated drone too (always with --drone-ip)')
+    parser.add_argument('--preflight-only', action='store_true',
+                        help='start only the driver (and the simulated drone), run the preflight checks, stop')
+    parser.add_argument('--skip-check', action='append', default=[], choices=[*CHECKS, 'all'], metavar='NAME',
+                        help=f'a preflight check to skip (repeatable; all: every one): {", ".join(CHECKS)}')
+    parser.add_argument('--min-battery', type=float, default=Limits.battery_min,
+                        help=f'preflight: the least battery charge to take off with (default {Limits.battery_min})')
     parser.add_argument('--no-plots', action='store_true')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
     parser.add_argument('--record', action='store_true', help='record every topic to a bag in the run folder')
@@ -115,6 +131,10 @@ def parse_args(argv):
     if args.domain_id is not None and not 0 <= args.domain_id <= domains.MAX_DOMAIN:
         parser.error(f'--domain-id {args.domain_id}: a ROS domain id is 0-{domains.MAX_DOMAIN} '
                      '(Fast DDS has no ports above)')
+    if (args.preflight or args.preflight_only) and (args.replay or args.lockstep):
+        parser.error('--preflight checks a drone through its driver: not with --replay or --lockstep')
+    if not 0.0 <= args.min_battery <= 1.0:
+        parser.error('--min-battery is a fraction, 0-1')
     if args.land_wait < 0:
         parser.error('--land-wait must be >= 0')
     if args.rate <= 0 or args.start < 0:
@@ -130,7 +150,8 @@ def main(argv=None, stop: threading.Event | None = None) -> int:
     """land: Ctrl-C or SIGTERM (stop, taken by the entry point before the imports) end any mode with 130."""
     stop = stop or stop_on_signals()
     args = parse_args(argv)
-    mode = 'offline' if args.offline else 'replay' if args.replay else 'lockstep' if args.lockstep else 'land'
+    mode = ('offline' if args.offline else 'replay' if args.replay else 'lockstep' if args.lockstep
+            else 'preflight' if args.preflight_only else 'land')
     run_dir = Path(args.runs_dir) / datetime.now().strftime(f'{mode}-%Y%m%d-%H%M%S-%f')
     real = args.drone_ip is not None
     if args.replay:
@@ -140,6 +161,8 @@ def main(argv=None, stop: threading.Event | None = None) -> int:
     try:
         params = args.params_file or str(_share('landing_bringup', 'config', 'landing.yaml'))
         argv_of = _commands(args, params, real)
+        if args.preflight_only:
+            argv_of = {label: command for label, command in argv_of.items() if label in ('sim', 'driver')}
     except (FileNotFoundError, ValueError) as exc:
         print(f'land: {exc}', file=sys.stderr)
         return 2
@@ -158,6 +181,12 @@ def main(argv=None, stop: threading.Event | None = None) -> int:
         children.start(label, command, env)
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     monitor = Monitor(args.real_time_factor)
+    if args.preflight_only:
+        try:
+            return _preflight_only(monitor, children, stop, args)
+        finally:
+            children.stop()
+            rclpy.try_shutdown()
     try:
         code, outcome = _fly(args, monitor, children, stop, real)
         if code != 0:
@@ -310,10 +339,12 @@ def _given_pad(commands: dict[str, list[str]], params: str) -> str | None:
     return given[-1] if given else configured_pad(params)
 
 
-def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: threading.Event,
-         real: bool) -> tuple[int, str]:
+def _wait_for_graph(monitor: Monitor, children: ProcessGroup, interrupted: threading.Event,
+                    controller: bool = True) -> tuple[int, str] | None:
+    """Until the driver hears the drone (and the controller is up); (code, outcome) when that cannot be."""
     deadline = time.monotonic() + 40.0
-    while not (monitor.start_client.service_is_ready() and monitor.state not in (None, 'disconnected', 'bootstrap')):
+    while not ((monitor.start_client.service_is_ready() or not controller)
+               and monitor.state not in (None, 'disconnected', 'bootstrap')):
         if children.dead():
             return 3, _died(children)
         if interrupted.is_set():
@@ -321,7 +352,42 @@ def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: threading.
         if time.monotonic() > deadline:
             return 2, f'the graph did not come up in 40 s (drone state: {monitor.state})'
         monitor.spin(0.1)
+    return None
+
+
+def _preflight(args, monitor: Monitor) -> tuple[bool, list[str]]:
+    """The preflight checks, printed one per line; whether the take-off may go ahead, and the checks failed."""
+    print('preflight: checking the drone (about 10 s)', flush=True)
+    observed = Preflight(monitor.node).run()
+    checks = evaluate(observed, Limits(battery_min=args.min_battery))
+    skipped = set(CHECKS) if 'all' in args.skip_check else set(args.skip_check)
+    ok, lines = verdict(checks, skipped)
+    print('\n'.join(lines), flush=True)
+    return ok, [c.name for c in checks if not c.passed and c.name not in skipped]
+
+
+def _preflight_only(monitor: Monitor, children: ProcessGroup, interrupted: threading.Event, args) -> int:
+    """The preflight command: 0 when every check passed, 5 when one failed."""
+    trouble = _wait_for_graph(monitor, children, interrupted, controller=False)
+    if trouble is not None:
+        print(f'preflight: {trouble[1]}', flush=True)
+        return trouble[0]
+    ok, failed = _preflight(args, monitor)
+    print('preflight: ready to take off' if ok else f'preflight: not ready ({", ".join(failed)} failed)', flush=True)
+    return 0 if ok else 5
+
+
+def _fly(args, monitor: Monitor, children: ProcessGroup, interrupted: threading.Event,
+         real: bool) -> tuple[int, str]:
+    trouble = _wait_for_graph(monitor, children, interrupted)
+    if trouble is not None:
+        return trouble
     monitor.spin(1.0)  # the filter and the controller see their first messages
+    if real or args.preflight:
+        ok, failed = _preflight(args, monitor)
+        if not ok:
+            return 5, (f'the preflight refused the take-off ({", ".join(failed)} failed; --skip-check NAME to fly '
+                       'anyway)')
     future = monitor.start_client.call_async(Trigger.Request())
     while not future.done():
         monitor.spin(0.05)
