@@ -46,6 +46,7 @@ from .room import Air, Banded, FlowError, Gusts
 from .video_source import VideoSource
 
 
+TRUTH_PERIOD = 0.02  # s of the drone's clock between calls of on_truth (sim/ground_truth at 50 Hz)
 COM_WATCHDOG_TIME = 2.0  # s without an AT command before the firmware counts the link as lost (general:com_watchdog)
 PCMD_HOLD = 0.5  # s a movement command is flown without a newer one ("briefly": clients send one every 30 ms)
 
@@ -101,6 +102,8 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
         self.lock = threading.Lock()
         self.stats: Counter = Counter()
         self.last_frame_error = ''  # what the frame source raised last (counted in video_frame_errors)
+        self.on_truth: Callable[[], None] | None = None  # called from the physics thread every TRUTH_PERIOD
+        self.last_truth_error = ''  # what on_truth raised last (counted in truth_errors)
         self.settings: dict[str, str] = {'general:navdata_demo': 'TRUE', 'video:video_channel': '0',
                                          'video:video_codec': '129', 'general:navdata_options': '65537'}
         self.received: deque[str] = deque(maxlen=2000)  # every accepted command, for tests
@@ -219,10 +222,24 @@ class DroneEmulator(AtServer, NavdataSource, VideoSource):
     def _physics_loop(self) -> None:
         dt = 1.0 / self.config.physics_rate
         next_step = self.clock()
+        every = max(1, round(TRUTH_PERIOD / dt))
+        steps = 0
         while not self._stop.is_set():
             self.physics_step(dt)
+            steps += 1
+            if self.on_truth is not None and steps % every == 0:
+                self._tell_truth()
             next_step += dt
             self._sleep(next_step - self.clock())
+
+    def _tell_truth(self) -> None:
+        """on_truth, from the physics thread: the truth goes out as the drone moves, whatever else the process is
+        busy with (from an rclpy timer it once stopped for 5-13 s on a loaded machine while the drone flew on)."""
+        try:
+            self.on_truth()
+        except Exception as exc:  # noqa: BLE001 - a failing listener must not stop the physics
+            self.stats['truth_errors'] += 1
+            self.last_truth_error = f'{type(exc).__name__}: {exc}'
 
     def physics_step(self, dt: float) -> None:
         """The room and the drone dt on. A movement command is flown for PCMD_HOLD after it came, then hover (the

@@ -39,11 +39,11 @@ class SimNode(Node):
         self._epoch_ns, self._sim_origin = time.time_ns(), self.emulator.clock()
         self.truth = self.create_publisher(Odometry, 'sim/ground_truth', 10)
         self.pad = self.create_publisher(Odometry, 'sim/pad', 10) if self.emulator.config.pad_motion.moving else None
-        self.create_timer(0.02, self.publish_truth)
+        self.emulator.on_truth = self.publish_truth  # from the physics thread, at 50 Hz of the drone's clock
         if self._publishes_clock:
             self.clock_pub = self.create_publisher(Clock, '/clock', 10)
             self.create_timer(CLOCK_PERIOD, lambda: self.clock_pub.publish(Clock(clock=self.sim_time())))
-        self._frame_errors = 0
+        self._frame_errors = self._truth_errors = 0
         self.create_timer(1.0, self.report_frame_errors)
         self.emulator.start()
         clock = f', /clock at {rate:g}x real time' if self._publishes_clock else ''
@@ -63,15 +63,22 @@ class SimNode(Node):
             self.pad.publish(pad_message(self.emulator, stamp))
 
     def report_frame_errors(self) -> None:
-        """A warning when the renderer failed on a frame since the last look (the stream goes on without it)."""
+        """A warning when the renderer failed on a frame, or the truth on a message, since the last look (the stream
+        goes on without it)."""
         errors = self.emulator.stats['video_frame_errors']
         if errors > self._frame_errors:
             self.get_logger().warning(f'{errors} frames not rendered so far, the last: '
                                       f'{self.emulator.last_frame_error}')
             self._frame_errors = errors
+        truth_errors = self.emulator.stats['truth_errors']
+        if truth_errors > self._truth_errors:
+            self.get_logger().warning(f'{truth_errors} truth messages not published so far, the last: '
+                                      f'{self.emulator.last_truth_error}')
+            self._truth_errors = truth_errors
 
     def destroy_node(self):
         """Stop the emulated drone and log what it sent."""
+        self.emulator.on_truth = None
         self.emulator.stop()
         stats = self.emulator.stats
         self.get_logger().info(f'stopped: {stats["navdata_sent"]} navdata packets sent, {stats["navdata_dropped"]} '
