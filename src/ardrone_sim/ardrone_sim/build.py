@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from ament_index_python.packages import get_package_share_directory
 from nav_msgs.msg import Odometry
 from scipy.spatial.transform import Rotation
@@ -98,6 +99,26 @@ def truth_message(emulator: DroneEmulator, stamp) -> Odometry:
     body = Rotation.from_euler('xyz', rpy).as_matrix().T @ velocity
     msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in body)
     msg.pose.covariance[0] = 0.0 if mode != 'emergency' else math.inf
+    return msg
+
+
+CARRIER_SPEED_NOISE = (0.01, 0.02)  # m/s and fraction of the speed: a ground robot's wheel odometry
+CARRIER_TURN_NOISE = 0.01  # rad/s
+
+
+def carrier_message(emulator: DroneEmulator, stamp, rng: np.random.Generator) -> Odometry:
+    """carrier/odom: what the pad's robot says of its own motion (a TurtleBot's odom: its twist in its own frame,
+    the pad's axes), with wheel odometry's noise; its pose is not given (it drifts, and the filter needs none)."""
+    msg = pad_message(emulator, stamp)
+    msg.header.frame_id, msg.child_frame_id = 'carrier_odom', 'carrier_base_link'
+    msg.pose.pose.position.x = msg.pose.pose.position.y = 0.0
+    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = 0.0, 1.0
+    t = msg.twist.twist
+    speed = math.hypot(t.linear.x, t.linear.y)
+    sigma = CARRIER_SPEED_NOISE[0] + CARRIER_SPEED_NOISE[1] * speed
+    t.linear.x += rng.normal(0.0, sigma)
+    t.linear.y += rng.normal(0.0, sigma)
+    t.angular.z += rng.normal(0.0, CARRIER_TURN_NOISE)
     return msg
 
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 from ament_index_python.packages import get_package_share_directory
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
@@ -17,7 +19,7 @@ from landing_common.node_parameters import NodeParameters
 from landing_common.node_process import run_node
 from landing_common.parameters import build, specs_of
 
-from .build import SimNodeConfig, emulator_from_scenario, pad_message, truth_message
+from .build import SimNodeConfig, carrier_message, emulator_from_scenario, pad_message, truth_message
 from .scenario import ScenarioError
 
 CLOCK_PERIOD = 0.01  # s of wall time between /clock messages (the nodes' time resolution at real time)
@@ -38,7 +40,12 @@ class SimNode(Node):
             raise ValueError(f'parameter scenario: {exc}') from exc
         self._epoch_ns, self._sim_origin = time.time_ns(), self.emulator.clock()
         self.truth = self.create_publisher(Odometry, 'sim/ground_truth', 10)
-        self.pad = self.create_publisher(Odometry, 'sim/pad', 10) if self.emulator.config.pad_motion.moving else None
+        moving = self.emulator.config.pad_motion.moving
+        self.pad = self.create_publisher(Odometry, 'sim/pad', 10) if moving else None
+        # The robot under a moving pad says how it drives (carrier/odom, a pad YAML's carrier.odom_topic), every
+        # other truth (25 Hz).
+        self.carrier = self.create_publisher(Odometry, 'carrier/odom', 10) if moving else None
+        self._carrier_rng, self._truths = np.random.default_rng([self.emulator.config.seed, 7]), 0
         self.emulator.on_truth = self.publish_truth  # from the physics thread, at 50 Hz of the drone's clock
         if self._publishes_clock:
             self.clock_pub = self.create_publisher(Clock, '/clock', 10)
@@ -56,11 +63,15 @@ class SimNode(Node):
         return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
     def publish_truth(self) -> None:
-        """sim/ground_truth: the drone's true pose and velocity in landing_pad; sim/pad, where a moving pad is."""
+        """sim/ground_truth: the drone's true pose and velocity in landing_pad; sim/pad, where a moving pad is, and
+        carrier/odom, what its robot's odometry says."""
         stamp = self.sim_time() if self._publishes_clock else self.get_clock().now().to_msg()
         self.truth.publish(truth_message(self.emulator, stamp))
         if self.pad is not None:
             self.pad.publish(pad_message(self.emulator, stamp))
+        self._truths += 1
+        if self.carrier is not None and self._truths % 2 == 0:
+            self.carrier.publish(carrier_message(self.emulator, stamp, self._carrier_rng))
 
     def report_frame_errors(self) -> None:
         """A warning when the renderer failed on a frame, or the truth on a message, since the last look (the stream

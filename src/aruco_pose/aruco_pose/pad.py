@@ -44,11 +44,12 @@ class Carrier:
     max_turn_rate: float = 0.0
     max_accel: float = 0.5
     range: float = 0.0
+    odom_topic: str = ''  # its own odometry (nav_msgs/Odometry), fused as the pad's motion ('': vision alone)
 
-    def filter_parameters(self) -> dict[str, float]:
+    def filter_parameters(self) -> dict[str, float | str]:
         """landing_ekf's parameters for a pad on this carrier."""
         return {'pad_max_speed': self.max_speed, 'pad_max_turn_rate': self.max_turn_rate,
-                'pad_max_accel': self.max_accel}
+                'pad_max_accel': self.max_accel, **({'carrier_odom': self.odom_topic} if self.odom_topic else {})}
 
 
 @dataclass(frozen=True)
@@ -129,11 +130,16 @@ def _carrier(entry) -> Carrier:
     if not isinstance(entry, dict) or 'max_speed' not in entry:
         raise PadError('carrier: expected a mapping with max_speed (m/s), and max_turn_rate (rad/s) and max_accel '
                        '(m/s^2) if it turns or speeds up, range (m) if it drives away')
-    unknown = set(entry) - set(limits)
+    unknown = set(entry) - set(limits) - {'odom_topic'}
     if unknown:
         raise PadError(f'carrier: unknown key(s) {sorted(unknown)}')
     values = {}
     for key, value in entry.items():
+        if key == 'odom_topic':
+            if not isinstance(value, str) or not value.strip():
+                raise PadError(f'carrier.odom_topic: expected a topic name (nav_msgs/Odometry), got {value!r}')
+            values[key] = value.strip()
+            continue
         number = _number(value, f'carrier.{key}')
         low, high = limits[key]
         if not low <= number <= high:

@@ -11,7 +11,7 @@ from aruco_pose.pad import load_pad
 from landing_controller.config import ControllerConfig
 
 
-def carrier_parameters(pad_file: str | Path | None) -> dict[str, float]:
+def carrier_parameters(pad_file: str | Path | None) -> dict[str, float | str]:
     """landing_ekf's parameters for the pad of pad_file (empty: no file, or a pad that lies still); PadError names a
     bad field."""
     if not pad_file:
@@ -52,5 +52,5 @@ def geofence_arguments(pad_file: str | Path | None, params_file: str | Path) -> 
     return _arguments(geofence_parameters(pad_file, configured_geofence(params_file)))
 
 
-def _arguments(parameters: dict[str, float]) -> list[str]:
+def _arguments(parameters: dict[str, float | str]) -> list[str]:
     return [arg for name, value in parameters.items() for arg in ('-p', f'{name}:={value}')]

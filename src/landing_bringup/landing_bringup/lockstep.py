@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
 from ament_index_python.packages import get_package_share_directory
 from ardrone_driver import conversions
 from ardrone_driver.at_commands import pack, session_ids
@@ -29,7 +30,7 @@ from ardrone_driver.navdata import NavdataError, Sequencer, decode
 from ardrone_driver.parameters import initial_configs
 from ardrone_driver.parameters import parameter_specs as driver_specs
 from ardrone_driver.video import CaptureClock, PaveFramer, VideoDecoder
-from ardrone_sim.build import emulator_from_scenario, pad_message, scenario_pad, truth_message
+from ardrone_sim.build import carrier_message, emulator_from_scenario, pad_message, scenario_pad, truth_message
 from ardrone_sim.emulator import DroneEmulator
 from ardrone_sim.video_source import Shot
 from ardrone_sim.scenario import load_scenario
@@ -111,6 +112,7 @@ class Lockstep:
         self._video: list[tuple[float, Future]] = []  # (arrival time, its PaVE frames), in capture order
         self._last_sensors = -1e9
         self._infos: dict = {}
+        self._carrier_rng, self._truths = np.random.default_rng([self.emulator.config.seed, 7]), 0
 
     def run(self, timeout: float = 150.0, progress: Callable[[float, str, str], None] | None = None) -> Result:
         """Fly until the controller says landed, or, after an abort or timeout s after landing/start, until the drone
@@ -151,6 +153,7 @@ class Lockstep:
                 self.series['truth'].append(odometry_row(self.t, truth_message(self.emulator, _stamp(self.t))))
                 if self.emulator.config.pad_motion.moving:
                     self.series['pad'].append(odometry_row(self.t, pad_message(self.emulator, _stamp(self.t))))
+                    self._carrier()
             if started is not None and self.t >= next_progress:
                 next_progress += PROGRESS_PERIOD
                 at = self.series['truth'][-1]
@@ -251,6 +254,13 @@ class Lockstep:
 
     def _vision(self, fixes: list[tuple]) -> None:
         self.series['vision'].extend(fixes)
+
+    def _carrier(self) -> None:
+        """carrier/odom, as the simulator node publishes it (every other truth), to a filter told to take it."""
+        self._truths += 1
+        if self.cores.carrier_topic == '/carrier/odom' and self._truths % 2 == 0:
+            msg = carrier_message(self.emulator, _stamp(self.t), self._carrier_rng)
+            self._vision(self.cores.handle(self.cores.carrier_topic, msg, self.t))
 
     def _odometry(self) -> None:
         cores = self.cores

@@ -62,6 +62,7 @@ class Cores:
         self.stream = ImageStream.from_parameters(aruco)
         self.inputs = FilterInputs(config, ekf['pad_frame'], ekf['max_future'], ekf['use_imu_acceleration'])
         self.pad_frame, self.rate = aruco['pad_frame'], ekf['rate']
+        self.carrier_topic = '/' + ekf['carrier_odom'].lstrip('/') if ekf['carrier_odom'] else None
         self.attitude_variance, self.attitude_max_age = ekf['attitude_variance'], ekf['attitude_max_age']
         self._waiting: deque[tuple[float, object]] = deque()  # (received, image) until the IMU passes its stamp
         self._imu_stamp = -1
@@ -83,6 +84,8 @@ class Cores:
             self.inputs.velocity(msg, now)
         elif topic == '/ardrone/sonar':
             self.inputs.sonar(msg, now)
+        elif topic == self.carrier_topic:
+            self.inputs.carrier(msg, now)
         elif topic == IMAGES:
             self._waiting.append((now, msg))
         return self._fixes(analysed, now) + self._release(now)

@@ -91,6 +91,11 @@ class FilterConfig:
                                   'fading over as long again: a lost pad is looked for where its motion was taking '
                                   'it, not chased for ever (a drone once followed a predicted pad 9 m)', unit='s',
                                   low=0.1, high=600.0, live=True)
+    carrier_speed_noise: float = param(0.03, "the carrier's odometry: its velocity's noise (wheel odometry: a few "
+                                       'cm/s)', unit='m/s', low=1e-4, high=2.0, live=True)
+    carrier_turn_noise: float = param(0.03, "and its turn rate's", unit='rad/s', low=1e-4, high=2.0, live=True)
+    carrier_yaw: float = param(0.0, "the pad's x axis against the carrier's forward, as the marker is mounted on it",
+                               unit='rad', low=-math.pi, high=math.pi, live=True)
     pad_fix_range_error: float = param(0.03, "a fix's error along the line of sight, as a fraction of the distance, "
                                        "added to what aruco_pose claims when the pad may move: seen 2-3 m away by "
                                        'the front camera, the fixes erred 7 cm along it, correlated over seconds, '
@@ -185,7 +190,7 @@ class LandingFilter:
         self._last_velocity_t = -math.inf
         self._last_sonar_t = -math.inf
         self._first_fix: _Entry | None = None
-        self._last_fix_t: float | None = None  # the newest vision fix fused (the pad's coast counts from it)
+        self._last_fix_t: float | None = None  # the newest fix or carrier odometry fused (the pad coasts from it)
         self._kept: list[_Entry] = []     # flow and sonar since that fix
         self._imu_t.clear()
         self._imu.clear()
@@ -278,6 +283,16 @@ class LandingFilter:
             return self._count('velocity_thinned')
         self._last_velocity_t = t
         return self._add_or_keep(_Entry(t, self._next(), 'velocity', np.asarray(body_velocity, float), None))
+
+    def add_carrier(self, t: float, velocity, turn_rate: float) -> str:
+        """The carrier's odometry at t: its velocity in its own axes (forward, left; m/s) and its turn rate (rad/s),
+        a measurement of the pad's motion that does not need the pad in view (for a still pad: ignored)."""
+        if self.config.pad_max_speed <= 0.0:
+            return self._count('carrier_for_a_still_pad')
+        if not self.initialised and self._first_fix is None:
+            return self._count('waiting_for_vision')
+        along = model.rz2(-self.config.carrier_yaw) @ np.asarray(velocity, float)[:2]  # into the pad's axes
+        return self._add_or_keep(_Entry(t, self._next(), 'carrier', np.array([*along, turn_rate]), None))
 
     def add_sonar(self, t: float, distance: float) -> str:
         """A sonar height at t: fused, or why not."""
@@ -425,8 +440,8 @@ class LandingFilter:
             return self._tally('delay_set', first)
         # The flow is turned by the IMU's yaw and the sonar by its tilt (a zero attitude would turn the flow by the
         # offset alone); when the IMU is late, by the newest attitude it gave.
-        att = None if entry.kind == 'vision' else self._latest_attitude(entry.t)
-        if att is None and entry.kind != 'vision':
+        att = self._latest_attitude(entry.t) if entry.kind in ('velocity', 'sonar') else None
+        if att is None and entry.kind in ('velocity', 'sonar'):
             return self._tally(f'{entry.kind}_without_imu', first)
         z, R = self._observed(entry)
         if entry.kind == 'vision' and len(z) < 4:
@@ -448,7 +463,7 @@ class LandingFilter:
             Hp = np.linalg.pinv(H)  # widen the covariance so this measurement is believed
             self.ekf.P = self.ekf.P + Hp @ np.outer(y, y) @ Hp.T
         self._update(y, H, R)
-        if entry.kind == 'vision':
+        if entry.kind in ('vision', 'carrier'):  # the pad's motion is known from then on
             self._last_fix_t = max(self._last_fix_t or entry.t, entry.t)
         return self._tally(f'{entry.kind}_fused', first)
 
@@ -518,6 +533,8 @@ class LandingFilter:
             return entry.z, np.diag([c.velocity_noise ** 2] * 2 + [c.vertical_velocity_noise ** 2])
         if entry.kind == 'sonar':
             return entry.z, np.array([[c.sonar_noise ** 2]])
+        if entry.kind == 'carrier':
+            return entry.z, np.diag([c.carrier_speed_noise ** 2] * 2 + [c.carrier_turn_noise ** 2])
         R = self._along_sight(entry.z[:3], entry.R)
         att = self.attitude_at(entry.t)
         if att is None:
@@ -547,6 +564,8 @@ class LandingFilter:
             return h[:n], H[:n]
         if kind == 'velocity':
             return model.velocity_model(x, att)
+        if kind == 'carrier':
+            return model.carrier_model(x)
         return model.sonar_model(x, att)
 
     def _predict_to(self, t: float) -> None:

@@ -34,6 +34,9 @@ class NodeConfig:
     pad_frame: str = param('landing_pad', 'frame of the pose')
     odom_frame: str = param('odom', "frame the drone and the pad move in (landing/pad's, the root of /tf)")
     base_frame: str = param('base_link', 'child frame of landing/odom')
+    carrier_odom: str = param('', "the pad's carrier's odometry topic (nav_msgs/Odometry, its twist in its own "
+                              "frame: a TurtleBot's odom), fused as the pad's velocity; '': none (the pad YAML's "
+                              'carrier block may name it)')
 
 
 def parameter_specs() -> list[Spec]:
@@ -177,6 +180,15 @@ class FilterInputs:
         t = self._stamp(msg.header, 'velocity', now)
         if t is not None:
             self._count(self.filter.add_velocity(t, (v.x, v.y, v.z)))
+
+    def carrier(self, msg, now: float) -> None:
+        """A nav_msgs/Odometry of the pad's carrier: its twist in its own frame (forward, left, turn rate)."""
+        v, w = msg.twist.twist.linear, msg.twist.twist.angular
+        if not _finite(v.x, v.y, w.z):
+            return self._reject('carrier odometry: NaN or inf, rejected')
+        t = self._stamp(msg.header, 'carrier', now)
+        if t is not None:
+            self._count(self.filter.add_carrier(t, (v.x, v.y), w.z))
 
     def sonar(self, msg, now: float) -> None:
         """A sensor_msgs/Range."""

@@ -22,7 +22,8 @@ offset_noise (the IMU's yaw drifts against the pad's); b, d and s are random wal
 Measurements: vision gives the drone in the pad's frame d before its stamp, Rz(psi - w d)^T ((q - v d) - (c - u d))
 (z: the height), and its yaw against the IMU's, yaw_vision - yaw_imu = w d - psi; the flow velocity is
 (1 + s) Rz(yaw_imu)^T v + (b, 0) horizontally (Rz^T v vertically, the drone levels its velocity estimate), over the
-floor, whatever the pad does; the sonar sees q_z / (cos roll cos pitch) over a flat floor.
+floor, whatever the pad does; the sonar sees q_z / (cos roll cos pitch) over a flat floor; a carrier's own odometry
+(its wheels', a TurtleBot's /odom) gives the pad's velocity in the pad's axes, Rz(psi)^T u, and its turn rate w.
 
 The drone seen from the pad (landing/odom) is relative(): its position and yaw in landing_pad, and its velocity
 against the pad's surface under it (u + w z x (q - c)), in the pad's axes.
@@ -188,6 +189,16 @@ def vision_model(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     H[2, 2], H[2, 5], H[2, D] = 1.0, -d, -x[5]
     H[3, PSI], H[3, W], H[3, D] = -1.0, d, w
     return np.array([*h_xy, x[2] - x[5] * d, w * d - x[PSI]]), H
+
+
+def carrier_model(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The carrier's odometry: the pad's velocity in its own axes and its turn rate, with their Jacobian."""
+    h_xy = rz2(x[PSI]).T @ x[U]
+    H = np.zeros((3, N))
+    H[0:2, U] = rz2(x[PSI]).T
+    H[0:2, PSI] = (h_xy[1], -h_xy[0])
+    H[2, W] = 1.0
+    return np.array([*h_xy, x[W]]), H
 
 
 def relative(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

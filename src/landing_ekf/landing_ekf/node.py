@@ -58,6 +58,8 @@ class LandingEkfNode(Node):
         self.create_subscription(Imu, 'ardrone/imu', self.on_imu, navdata)
         self.create_subscription(TwistStamped, 'ardrone/velocity', self.on_velocity, navdata)
         self.create_subscription(Range, 'ardrone/sonar', self.on_sonar, navdata)
+        if p['carrier_odom']:
+            self.create_subscription(Odometry, p['carrier_odom'], self.on_carrier, 10)
         self.create_service(Trigger, 'landing_ekf/reset', self.on_reset)
         self.create_timer(1.0 / p['rate'], self.publish)
         self.create_timer(5.0, lambda: self.get_logger().info(f'counters: {self.all_counters()}'))
@@ -111,6 +113,10 @@ class LandingEkfNode(Node):
     def on_sonar(self, msg: Range) -> None:
         """A sonar reading into the filter."""
         self._guarded('sonar', self.inputs.sonar, msg)
+
+    def on_carrier(self, msg: Odometry) -> None:
+        """The pad's carrier's odometry into the filter."""
+        self._guarded('carrier', self.inputs.carrier, msg)
 
     def _guarded(self, what: str, handle, msg) -> None:
         """handle(msg, now); a fault of the filter's own is told and counted, and the filter starts over (no
