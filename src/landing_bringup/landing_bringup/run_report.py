@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+from aruco_pose.pad import load_pad
 from landing_bag.series import typed
 
 from .plots import write_plots
@@ -14,6 +15,7 @@ from .plots import write_plots
 UNSAFE_RADIUS = 0.25  # m: touching down farther than this from the pad centre misses a pad of the paper's size
 GROUND = 0.06         # m: base_link this low is the skids on the ground
 TRUTH_GAP = 0.5       # s: a truth sample farther than this from the touchdown does not give its error
+FLY_AWAY = 6.0        # m from where it started: landing_controller's default geofence (a room's)
 
 
 def _over_the_floor(truth: list, pad: list) -> list[tuple[float, float]]:
@@ -30,7 +32,7 @@ def _over_the_floor(truth: list, pad: list) -> list[tuple[float, float]]:
     return track
 
 
-def unsafe_events(s: dict, landing_error: float | None, geofence: float = 6.0) -> list[str]:
+def unsafe_events(s: dict, landing_error: float | None, geofence: float = FLY_AWAY) -> list[str]:
     """What the ground truth shows went dangerously: ground contact before the land command, touching down off the
     pad, flying farther than the geofence from where it started, an emergency."""
     s = typed(s)
@@ -56,6 +58,15 @@ def unsafe_events(s: dict, landing_error: float | None, geofence: float = 6.0) -
     return events
 
 
+def _carrier_range(pad_file: str | None) -> float:
+    """How far the pad's carrier may drive (0: a still pad, or none given): the controller's fence grows by as much,
+    since the drone follows the pad, and so does what counts as flying away."""
+    if not pad_file:
+        return 0.0
+    carrier = load_pad(pad_file).carrier
+    return carrier.range if carrier else 0.0
+
+
 def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | None = None,
            pad_file: str | None = None) -> dict:
     """report.json (the summary, the series, the arguments, and extra) and the plots (of the pad of pad_file, or the
@@ -76,7 +87,7 @@ def report(s: dict, outcome: str, code: int, args, run_dir: Path, extra: dict | 
             pad_speed = round(math.hypot(pad[5], pad[6]), 3)
     summary = {'outcome': outcome, 'exit_code': code,
                'landing_error_m': None if error is None else round(error, 4), 'touchdown_m': touchdown,
-               'unsafe': unsafe_events(s, error),
+               'unsafe': unsafe_events(s, error, FLY_AWAY + _carrier_range(pad_file)),
                'time_s': None if start is None or end is None else round(end - start, 2),
                'phases': [(round(t, 2), p) for t, p in phases],
                'events': [(round(t, 2), e) for t, e in events],

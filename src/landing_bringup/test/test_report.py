@@ -4,6 +4,7 @@ import math
 from argparse import Namespace
 from pathlib import Path
 
+from ament_index_python.packages import get_package_share_directory
 from landing_bag.series import Odometry
 
 from landing_bringup.run_report import report, unsafe_events
@@ -42,6 +43,20 @@ def test_the_fly_away_is_measured_over_the_floor_when_the_pad_drives_off():
     follow = _series([(0, -1, 0, 0.8), (10, -1, 0, 0.8)], [(0, 'idle'), (1, 'approach')])
     follow['pad'] = [Odometry(0, 0, 0, 0, 0.0, 0, 0, 0), Odometry(10, 0, 7, 0, math.pi / 2, 0, 0, 0)]
     assert unsafe_events(follow, None) == ['flew 6.1 m from where it started']
+    assert unsafe_events(follow, None, geofence=9.0) == []
+
+
+def test_a_pad_on_a_carrier_widens_what_counts_as_flying_away_by_its_range(tmp_path):
+    """The controller's fence grows by the carrier's range (robot_130mm: 3 m), since the drone follows the pad: a
+    landing that followed it 6.1 m is not unsafe; with the still pad it would be."""
+    follow = _series([(0, -1, 0, 0.8), (10, -1, 0, 0.8)], [(0, 'idle'), (1, 'approach')])
+    follow['pad'] = [Odometry(0, 0, 0, 0, 0.0, 0, 0, 0), Odometry(10, 0, 7, 0, math.pi / 2, 0, 0, 0)]
+    args = Namespace(no_plots=True)
+    robot, still = (str(Path(get_package_share_directory('ardrone_sim'), 'pads', name))
+                    for name in ('robot_130mm.yaml', 'paper_130mm.yaml'))
+    assert report(follow, 'aborted', 1, args, tmp_path, pad_file=robot)['unsafe'] == []
+    unsafe = report(follow, 'aborted', 1, args, tmp_path, pad_file=still)['unsafe']
+    assert unsafe == ['flew 6.1 m from where it started']
 
 
 def test_rows_read_back_from_a_report_are_typed_again():

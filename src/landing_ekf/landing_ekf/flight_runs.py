@@ -47,6 +47,8 @@ class FilterEstimator:
             self.filter.add_velocity(e.stamp, e.data[0])
         elif e.kind == 'sonar':
             self.filter.add_sonar(e.stamp, e.data[0])
+        elif e.kind == 'carrier':
+            self.filter.add_carrier(e.stamp, e.data[0], e.data[1])
         else:
             self.filter.add_vision(e.stamp, e.data[0], e.data[1], e.data[2])
 

@@ -303,6 +303,44 @@ def test_a_moving_pad_is_followed_and_predicted_through_a_dropout(pad):
     assert np.sqrt(np.mean(still_err[seen] ** 2)) > 0.05
 
 
+def _carrier_events(pad, duration: float, seed: int, rate: float = 25.0) -> list[Event]:
+    """The carrier's odometry: the pad's velocity in its own axes and its turn rate, with wheel odometry's noise
+    (1 cm/s and 2 % of the speed, 0.01 rad/s), 20 ms late."""
+    rng, events, h = np.random.default_rng(seed), [], 1e-4
+    for k in range(int(duration * rate)):
+        t = k / rate
+        (before, yaw0), (after, yaw1) = pad(t - h), pad(t + h)
+        velocity = model.rz2(pad(t)[1]).T @ ((after - before) / (2 * h))
+        sigma = 0.01 + 0.02 * float(np.linalg.norm(velocity))
+        events.append(Event(t + 0.02, t, 'carrier', (velocity + rng.normal(0, sigma, 2),
+                                                     (yaw1 - yaw0) / (2 * h) + rng.normal(0, 0.01))))
+    return events
+
+
+@pytest.mark.parametrize('pad', [PadPath(0.5), PadPath(0.5, radius=1.5)], ids=['line', 'circle'])
+def test_the_carriers_odometry_carries_the_pad_through_a_long_dropout(pad):
+    """Four seconds without the marker, across the line's turn-back (at 9.4 s) or a quarter of the circle: with
+    the robot's own odometry the pad is where it is at the end within 6 cm (3-4 here); on vision alone 0.4-1 m off
+    (its velocity fades, or misses the turn-back)."""
+    relative = Trajectory([(0.0, (-0.3, 0.2, 0.8)), (4.0, (0.1, -0.1, 0.8)), (8.0, (0.0, 0.0, 0.7)),
+                           (13.0, (0.05, 0.0, 0.7))])
+    flight = Carried(relative, pad)
+    sensors = SensorConfig(dropouts=[(7.5, 11.5)], stamp_lag=0.06)
+    config = FilterConfig(pad_max_speed=1.0, pad_max_turn_rate=0.5)
+    events = sensor_events(flight, 13.0, sensors, seed=5)
+    errors = {}
+    for name, extra in (('odometry', _carrier_events(pad, 13.0, seed=6)), ('vision alone', [])):
+        estimator = FilterEstimator(config)
+        a, err = _errors(run(estimator, flight, sorted(events + extra, key=lambda e: e.arrival)))
+        errors[name] = err[np.searchsorted(a['t'], 11.5) - 1]
+    assert errors['odometry'] < 0.06 and errors['vision alone'] > 5 * errors['odometry'], errors
+
+
+def test_a_still_pad_ignores_a_carriers_odometry():
+    f = LandingFilter(FilterConfig())
+    assert f.add_carrier(1.0, (0.5, 0.0), 0.1) == 'carrier_for_a_still_pad'
+
+
 def test_a_pad_unseen_for_long_is_predicted_within_its_carriers_limits():
     """Twenty seconds after the last fix of a pad that sped up and turned, its predicted speed, turn rate and their
     spreads stay within the carrier's limits (unbounded, the last acceleration carried the speed on for ever), and,
