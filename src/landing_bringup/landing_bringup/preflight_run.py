@@ -4,11 +4,11 @@ the landing starts with it), its frames counted; the link's counters from two of
 seconds apart."""
 from __future__ import annotations
 
-import math
 import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from landing_common.quaternions import roll_pitch_yaw
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, Imu
@@ -25,8 +25,7 @@ FIRST_FRAME_WAIT = 4.0  # s after a switch for the camera's first frame (the dri
 def _tilt(msg: Imu) -> float:
     """The larger of roll and pitch (rad) of an Imu's orientation."""
     q = msg.orientation
-    roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
+    roll, pitch, _ = roll_pitch_yaw(q.x, q.y, q.z, q.w)
     return max(abs(roll), abs(pitch))
 
 
